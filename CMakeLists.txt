@@ -1,0 +1,96 @@
+cmake_minimum_required(VERSION 3.18...3.31)
+# SUNDIALS 7's package config needs the C language, hence C as well as CXX.
+project(vcpflight VERSION 0.1.0 DESCRIPTION "Virtual-control-point flight control for flapping-wing robots"
+        LANGUAGES C CXX)
+
+if(DEFINED SKBUILD)
+  set(_vcpflight_python_default ON)
+  set(_vcpflight_tests_default OFF)
+else()
+  set(_vcpflight_python_default OFF)
+  set(_vcpflight_tests_default ${PROJECT_IS_TOP_LEVEL})
+endif()
+option(VCPFLIGHT_BUILD_TESTS "Build the GoogleTest suite and the installed-package example test" ${_vcpflight_tests_default})
+option(VCPFLIGHT_BUILD_PYTHON "Build the pybind11 module vcpflight._core" ${_vcpflight_python_default})
+option(VCPFLIGHT_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
+option(VCPFLIGHT_BUILD_FUZZERS "Build the randomised/libFuzzer harnesses" OFF)
+set(VCPFLIGHT_SANITIZERS "" CACHE STRING "Sanitizers for every project target, e.g. address,undefined")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(SUNDIALS REQUIRED)
+foreach(_t SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
+  if(NOT TARGET ${_t})
+    message(FATAL_ERROR "SUNDIALS was found (${SUNDIALS_DIR}) but has no target ${_t}")
+  endif()
+endforeach()
+message(STATUS "vcpflight: SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}, Eigen ${Eigen3_VERSION}")
+
+# Warnings are errors in the project's own targets.
+function(vcpflight_project_target target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror)
+  if(VCPFLIGHT_SANITIZERS)
+    target_compile_options(${target} PRIVATE -fsanitize=${VCPFLIGHT_SANITIZERS} -fno-omit-frame-pointer
+                                             -fno-sanitize-recover=all)
+    target_link_options(${target} PRIVATE -fsanitize=${VCPFLIGHT_SANITIZERS})
+  endif()
+endfunction()
+
+configure_file(cpp/include/vcpflight/version.hpp.in ${PROJECT_BINARY_DIR}/generated/include/vcpflight/version.hpp @ONLY)
+
+add_library(vcpflight STATIC
+  cpp/src/analysis.cpp
+  cpp/src/controller.cpp
+  cpp/src/dynamics.cpp
+  cpp/src/params.cpp
+  cpp/src/riccati.cpp
+  cpp/src/so3.cpp
+  cpp/src/validation.cpp
+  cpp/src/vcp_coordinates.cpp
+)
+add_library(vcpflight::vcpflight ALIAS vcpflight)
+target_include_directories(vcpflight PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(vcpflight PUBLIC Eigen3::Eigen SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
+                                       SUNDIALS::sunlinsoldense)
+target_compile_features(vcpflight PUBLIC cxx_std_17)
+vcpflight_project_target(vcpflight)
+
+include(GNUInstallDirs)
+if(NOT DEFINED SKBUILD)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS vcpflight EXPORT vcpflightTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY cpp/include/vcpflight DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+  install(FILES ${PROJECT_BINARY_DIR}/generated/include/vcpflight/version.hpp
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vcpflight)
+  install(EXPORT vcpflightTargets NAMESPACE vcpflight:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vcpflight)
+  configure_package_config_file(cmake/vcpflightConfig.cmake.in ${PROJECT_BINARY_DIR}/vcpflightConfig.cmake
+                                INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vcpflight)
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/vcpflightConfigVersion.cmake
+                                   COMPATIBILITY SameMinorVersion)
+  install(FILES ${PROJECT_BINARY_DIR}/vcpflightConfig.cmake ${PROJECT_BINARY_DIR}/vcpflightConfigVersion.cmake
+          DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vcpflight)
+endif()
+
+if(VCPFLIGHT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()
+if(VCPFLIGHT_BUILD_PYTHON)
+  add_subdirectory(python/bindings)
+endif()
+if(VCPFLIGHT_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,125 @@
+#pragma once
+/// \file controller.hpp
+/// The controllers of sections 5.1, 6 and 7: partial feedback linearisation (15), the
+/// adaptive controller (30) with the projection law (31), and VCP tracking (33).
+///
+/// Units: SI everywhere. In particular the adaptation gain Gamma is in kg^2; the paper's
+/// Gamma = 0.3 is in the mg-m-s system of the authors' code and equals 0.3e-12 kg^2 in SI
+/// (Gamma scales with mass squared, NOTES section 2). Use gamma_from_mg_m_s() to convert.
+
+#include <string>
+
+#include "vcpflight/dynamics.hpp"
+#include "vcpflight/params.hpp"
+#include "vcpflight/types.hpp"
+#include "vcpflight/vcp_coordinates.hpp"
+
+namespace vcpflight {
+
+/// Q_c = diag(100, 100, 100, 10, 10, 10) of section 7.2.
+Mat6 paper_Q_c();
+/// R_c = 0.01 I_3 of section 7.2.
+Mat3 paper_R_c();
+/// Gamma in SI [kg^2] from Gamma in the mg-m-s system: Gamma_SI = 1e-12 Gamma_mg.
+double gamma_from_mg_m_s(double gamma_mg_m_s);
+
+/// Every gain of the VCP controllers in one place. The defaults are the paper's (section
+/// 7.2) in SI units, with k_c = 0.
+struct Gains {
+  double alpha = 3.0;          ///< VCP placement: the VCP is gamma = 1 + alpha times r_w above the CoM [-]
+  Mat6 Q_c = paper_Q_c();      ///< LQR state weight (symmetric positive definite, 6 x 6)
+  Mat3 R_c = paper_R_c();      ///< LQR input weight (symmetric positive definite, 3 x 3)
+  double k_c = 0.0;            ///< eigenvalue shift of section 7.1 [1/s], >= 0
+  double k_w = 0.45e-9;        ///< yaw damping, tau_3 = -k_w omega_3 [N m s], >= 0 (paper: k_w = I_zz numerically)
+  double Gamma = 0.3e-12;      ///< adaptation gain of (31) [kg^2], > 0 (= 0.3 in mg-m-s)
+  double b_lower = 0.8e-4;     ///< lower end of I_b [N s/m] (0.4 x 2e-4)
+  double b_upper = 8.0e-4;     ///< upper end of I_b [N s/m] (4 x 2e-4)
+  double k_p = 0.0;            ///< k_p of (24), (26); 0 selects k_p_factor x the Lemma 2 bound maximised over I_b
+  double k_p_factor = 1.01;    ///< safety factor on the Lemma 2 bound when k_p = 0, > 1
+  int k_p_grid = 1001;         ///< grid points (both ends included) for the maximum over I_b, >= 2
+  bool allow_k_p_below_bound = false;  ///< accept an explicit k_p at or below the bound (for studies)
+
+  /// The paper's gains with the given k_c (section 7.2).
+  static Gains paper(double k_c = 0.0);
+  /// Throws InvalidArgument naming the gain, the value and the rule.
+  void validate() const;
+  std::string repr() const;
+};
+
+/// A reference for the VCP (section 7): phi(t) and its first two derivatives at one time.
+struct Reference {
+  Vec3 phi = Vec3::Zero();       ///< desired VCP position [m]
+  Vec3 phi_dot = Vec3::Zero();   ///< [m/s]
+  Vec3 phi_ddot = Vec3::Zero();  ///< [m/s^2]
+  void validate(const char* name = "ref") const;
+  std::string repr() const;
+};
+
+/// What the adaptive controllers return: the input and the estimate's derivative.
+struct AdaptiveOutput {
+  Input u = Input::Zero();  ///< (T, tau) of (30) or (33)
+  double b_hat_dot = 0.0;   ///< Eq. (31) with projection [N s/m / s]
+  double f4 = 0.0;          ///< f4(x) of (31) (corrected, NOTES section 1) [1/(kg s)]
+};
+
+/// The VCP controllers for one vehicle model and one set of gains. Immutable after
+/// construction (which solves the Riccati equation and picks k_p); every control method is
+/// allocation-free. The methods without "_unchecked" validate their arguments.
+class VcpController {
+ public:
+  /// `model` is the controller's model of the vehicle; model.b_w is the drag coefficient the
+  /// PFL controller (15) takes as known. Throws InvalidArgument for invalid params or gains,
+  /// and for an explicit k_p at or below the Lemma 2 bound unless allow_k_p_below_bound.
+  explicit VcpController(const VehicleParams& model = VehicleParams(), const Gains& gains = Gains());
+
+  const VehicleParams& params() const { return tf_.params(); }
+  const Gains& gains() const { return gains_; }
+  const VcpTransform& transform() const { return tf_; }
+  /// CARE solution of (A_c + k_c I, B_c, Q_c, R_c).
+  const Mat6& P() const { return P_; }
+  /// LQR gain K = R_c^-1 B_c^T P.
+  const Mat36& K() const { return K_; }
+  /// A_c - B_c K.
+  Mat6 A_cl() const;
+  /// k_p in use.
+  double k_p() const { return k_p_; }
+  /// max over the k_p_grid points of I_b of lambda_M(S(b)) / lambda_m(Q_c) (Lemma 2, Theorem 8).
+  double k_p_bound() const { return k_p_bound_; }
+
+  /// Eq. (15): u = A^dagger(R) (-L_f^2 eta1(x) - K eta(x)) - k_w e4 omega_3, with the model's b_w.
+  /// With a reference, the tracking law (33) with b_hat = b_w (eta replaced by xi).
+  Input pfl(const State& x, const Reference& ref = Reference()) const;
+  /// Eqs. (30)-(31): regulation of the VCP to the origin with the estimate b_hat.
+  AdaptiveOutput adaptive(const State& x, double b_hat) const;
+  /// Eq. (33) with (31): u = A^dagger(R) (-L_f^2 eta1(x, b_hat) - K xi + phi_ddot) - k_w e4 omega_3,
+  /// f4 with xi in place of eta (but eta2 kept), section 7.
+  AdaptiveOutput tracking(const State& x, double b_hat, const Reference& ref) const;
+  /// f4(x) of (31), corrected (NOTES section 1):
+  /// f4 = -2 k_p xi^T P B_c (C1(R) eta2 + C2(R) omega) - omega^T I^-1 hat(r_w) R^T (eta2 - alpha R hat(omega) r_w),
+  /// with xi = eta - (phi, phi_dot) (xi = eta for the zero reference).
+  double f4(const State& x, const Reference& ref = Reference()) const;
+  /// Eq. (31): Gamma f4, except 0 when f4 < 0 at b_hat <= b_lower or f4 > 0 at b_hat >= b_upper.
+  double b_hat_dot(double b_hat, double f4) const;
+  /// xi = (eta1 - phi, eta2 - phi_dot) (section 7).
+  Vec6 xi(const State& x, const Reference& ref = Reference()) const;
+
+  /// pfl without argument checks (the simulator's inner loop).
+  Input pfl_unchecked(const State& x, const Reference& ref) const;
+  /// tracking without argument checks (the simulator's inner loop).
+  AdaptiveOutput tracking_unchecked(const State& x, double b_hat, const Reference& ref) const;
+
+  std::string repr() const;
+
+ private:
+  // u for a given drag estimate; fills the centre-of-pressure velocity v_w and C1 v_w.
+  Input control_law(const State& x, double b, const Vec6& xi, const Vec3& phi_ddot, Vec3& drag) const;
+  Gains gains_;
+  VcpTransform tf_;
+  Mat6 P_;
+  Mat36 K_;
+  Mat36 f4_gain_;  // -2 k_p (P B_c)^T
+  double k_p_;
+  double k_p_bound_;
+};
+
+}  // namespace vcpflight

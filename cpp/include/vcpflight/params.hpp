@@ -1,0 +1,41 @@
+#pragma once
+/// \file params.hpp
+/// Physical parameters of the vehicle (paper sections 2 and 7.2). SI units throughout.
+
+#include <string>
+
+#include "vcpflight/types.hpp"
+
+namespace vcpflight {
+
+/// Physical parameters of a flapping-wing vehicle, SI units.
+///
+/// The defaults are the Harvard RoboBee as used in the paper's simulation (section 7.2).
+/// Source: the authors' public code (github.com/pathyun/robobee, "Robobee params" block,
+/// converted from mg-m-s to SI), consistent with Fuller et al. (2014) for b_w; see
+/// shared/paper/NOTES.md section 5.
+struct VehicleParams {
+  double m = 81e-6;       ///< total mass [kg] (81 mg; pathyun/robobee, Ma et al. 2013)
+  double I_xx = 1.42e-9;  ///< principal moment of inertia about body x [kg m^2] (pathyun/robobee)
+  double I_yy = 1.34e-9;  ///< principal moment of inertia about body y [kg m^2] (pathyun/robobee)
+  double I_zz = 0.45e-9;  ///< principal moment of inertia about body z [kg m^2] (pathyun/robobee)
+  double l = 9e-3;        ///< CoM to the wings' centre of pressure, r_w = l e3 [m] (pathyun/robobee)
+  double b_w = 2.0e-4;    ///< stroke-averaged drag coefficient, Eq. (5) [N s/m] (Fuller et al. 2014)
+  double g = 9.81;        ///< gravitational acceleration [m/s^2]
+
+  /// The RoboBee parameters above (the paper's section 7.2).
+  static VehicleParams robobee();
+  /// Fuller et al. (2014) simulator: m = 111 mg, I = diag(1.5, 1.5, 0.5)e-9 kg m^2,
+  /// r_w = 7 mm, b_w = 2.0e-4 N s/m (NOTES section 5).
+  static VehicleParams fuller2014();
+
+  /// Throws InvalidArgument unless every field is finite and > 0.
+  void validate() const;
+  /// diag(I_xx, I_yy, I_zz) [kg m^2].
+  Mat3 inertia() const;
+  /// r_w = l e3, the wing centre of pressure in the body frame [m].
+  Vec3 r_w() const;
+  std::string repr() const;
+};
+
+}  // namespace vcpflight

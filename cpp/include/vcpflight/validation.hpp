@@ -1,0 +1,54 @@
+#pragma once
+/// \file validation.hpp
+/// Argument checks shared by every public entry point. A failed check throws
+/// vcpflight::InvalidArgument (a std::invalid_argument, so pybind11 turns it into a Python
+/// ValueError) whose message names the argument, the value and the rule, e.g.
+/// "b_w must be finite and > 0, got -0.0001".
+
+#include <stdexcept>
+#include <string>
+
+#include <Eigen/Core>
+
+#include "vcpflight/types.hpp"
+
+namespace vcpflight {
+
+/// The exception every validation failure throws.
+class InvalidArgument : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// Tolerance on ||R^T R - I||_F and |det R - 1| for a matrix handed in as a rotation.
+inline constexpr double kRotationTolerance = 1e-9;
+/// Tolerance on | ||q|| - 1 | for a quaternion handed in as a unit quaternion.
+inline constexpr double kQuaternionTolerance = 1e-6;
+
+/// Shortest round-trip text of a double ("-0.0001", "1e-09", "nan").
+std::string format_double(double value);
+/// "[1, 2, 3]" (row by row for matrices: "[[1, 0], [0, 1]]").
+std::string format_matrix(const Eigen::Ref<const Eigen::MatrixXd>& m);
+
+[[noreturn]] void throw_invalid(const std::string& message);
+
+void require_finite(double value, const char* name);
+/// finite and > 0
+void require_positive(double value, const char* name);
+/// finite and >= 0
+void require_nonnegative(double value, const char* name);
+void require_finite(const Eigen::Ref<const Eigen::MatrixXd>& m, const char* name);
+/// R^T R = I and det R = +1 within `tolerance`; the message says by how much R is off.
+void require_rotation(const Mat3& R, const char* name, double tolerance = kRotationTolerance);
+/// |‖q‖ - 1| <= kQuaternionTolerance (and finite).
+void require_unit_quaternion(const Vec4& q, const char* name);
+/// Symmetric (to 1e-10 relative) and positive definite (Cholesky succeeds and the smallest
+/// eigenvalue is > 0); the message gives the asymmetry or the smallest eigenvalue.
+void require_spd(const Eigen::Ref<const Eigen::MatrixXd>& m, const char* name);
+/// Symmetric and positive semidefinite (smallest eigenvalue >= -1e-12 * largest).
+void require_spsd(const Eigen::Ref<const Eigen::MatrixXd>& m, const char* name);
+/// rows x cols exactly.
+void require_shape(const Eigen::Ref<const Eigen::MatrixXd>& m, Eigen::Index rows, Eigen::Index cols,
+                   const char* name);
+
+}  // namespace vcpflight

@@ -1,0 +1,14 @@
+#pragma once
+/// \file vcpflight.hpp
+/// Everything of vcpflight in one include.
+
+#include "vcpflight/analysis.hpp"
+#include "vcpflight/controller.hpp"
+#include "vcpflight/dynamics.hpp"
+#include "vcpflight/params.hpp"
+#include "vcpflight/riccati.hpp"
+#include "vcpflight/so3.hpp"
+#include "vcpflight/types.hpp"
+#include "vcpflight/validation.hpp"
+#include "vcpflight/vcp_coordinates.hpp"
+#include "vcpflight/version.hpp"

@@ -1,0 +1,190 @@
+#include "vcpflight/riccati.hpp"
+
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <string>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/QR>
+
+#include "vcpflight/validation.hpp"
+
+namespace vcpflight {
+
+namespace {
+
+using Eigen::MatrixXd;
+
+[[noreturn]] void no_solution(const std::string& why) {
+  throw NoStabilizingSolution("the Riccati equation has no stabilising solution: " + why);
+}
+
+MatrixXd symmetrize(const MatrixXd& X) { return 0.5 * (X + X.transpose()); }
+
+// Solves Ak^T X + X Ak = C for X by the Kronecker form (I (x) Ak^T + Ak^T (x) I) vec(X) = vec(C).
+MatrixXd solve_lyapunov(const MatrixXd& Ak, const MatrixXd& C) {
+  const Eigen::Index n = Ak.rows();
+  MatrixXd L = MatrixXd::Zero(n * n, n * n);
+  const MatrixXd AkT = Ak.transpose();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    // block (j, j) += Ak^T  (from I (x) Ak^T)
+    L.block(j * n, j * n, n, n) += AkT;
+    // block (j, k) += Ak^T(j, k) I  (from Ak^T (x) I)
+    for (Eigen::Index k = 0; k < n; ++k) L.block(j * n, k * n, n, n).diagonal().array() += AkT(j, k);
+  }
+  const Eigen::VectorXd c = Eigen::Map<const Eigen::VectorXd>(C.data(), n * n);
+  const Eigen::VectorXd x = L.partialPivLu().solve(c);
+  return Eigen::Map<const MatrixXd>(x.data(), n, n);
+}
+
+double max_real_part(const MatrixXd& M) {
+  Eigen::EigenSolver<MatrixXd> es(M, false);
+  return es.eigenvalues().real().maxCoeff();
+}
+
+}  // namespace
+
+CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::Ref<const Eigen::MatrixXd>& B,
+                      const Eigen::Ref<const Eigen::MatrixXd>& Q, const Eigen::Ref<const Eigen::MatrixXd>& R) {
+  const Eigen::Index n = A.rows();
+  if (n == 0 || A.cols() != n)
+    throw_invalid("A must be a nonempty square matrix, got shape (" + std::to_string(A.rows()) + ", " +
+                  std::to_string(A.cols()) + ")");
+  if (B.rows() != n || B.cols() == 0)
+    throw_invalid("B must have shape (" + std::to_string(n) + ", m) with m >= 1 (n from A), got (" +
+                  std::to_string(B.rows()) + ", " + std::to_string(B.cols()) + ")");
+  const Eigen::Index m = B.cols();
+  require_shape(Q, n, n, "Q");
+  require_shape(R, m, m, "R");
+  require_finite(A, "A");
+  require_finite(B, "B");
+  require_spsd(Q, "Q");
+  require_spd(R, "R");
+
+  const MatrixXd Qs = symmetrize(Q);
+  const MatrixXd RinvBT = symmetrize(R).llt().solve(B.transpose());  // m x n
+  const MatrixXd G = symmetrize(B * RinvBT);                         // B R^-1 B^T
+
+  MatrixXd H(2 * n, 2 * n);
+  H << A, -G, -Qs, -A.transpose();
+  const double Hnorm = H.norm();
+
+  {
+    Eigen::EigenSolver<MatrixXd> es(H, false);
+    if (es.info() != Eigen::Success) no_solution("the eigenvalues of the Hamiltonian matrix could not be computed");
+    Eigen::Index k = 0;
+    es.eigenvalues().real().cwiseAbs().minCoeff(&k);
+    const std::complex<double> lam = es.eigenvalues()(k);
+    if (std::abs(lam.real()) <= 1e-10 * std::max(1.0, Hnorm))
+      no_solution("the Hamiltonian matrix has the eigenvalue " + format_double(lam.real()) + " + " +
+                  format_double(lam.imag()) +
+                  "i on the imaginary axis (a mode of A on the imaginary axis that is uncontrollable from B or "
+                  "unobservable from Q)");
+  }
+
+  // Scaled Newton iteration for sign(H).
+  MatrixXd Z = H;
+  int sign_iterations = 0;
+  bool scale = true;
+  const double sign_tol = 1e-13;
+  for (; sign_iterations < 100; ++sign_iterations) {
+    Eigen::PartialPivLU<MatrixXd> lu(Z);
+    double c = 1.0;
+    if (scale) {
+      const double logdet = lu.matrixLU().diagonal().array().abs().log().sum();
+      c = std::exp(-logdet / static_cast<double>(2 * n));
+      if (!std::isfinite(c) || c <= 0.0) c = 1.0;
+    }
+    const MatrixXd Znew = 0.5 * (c * Z + lu.inverse() / c);
+    if (!Znew.allFinite()) no_solution("the sign-function iteration broke down (a singular Hamiltonian iterate)");
+    const double change = (Znew - Z).norm() / std::max(1.0, Znew.norm());
+    Z = Znew;
+    if (change < 1e-2) scale = false;
+    if (change <= sign_tol) {
+      ++sign_iterations;
+      break;
+    }
+  }
+
+  // Stable invariant subspace: (W + I) [I; P] = 0  =>  [W12; W22 + I] P = -[W11 + I; W21].
+  MatrixXd lhs(2 * n, n), rhs(2 * n, n);
+  const MatrixXd I = MatrixXd::Identity(n, n);
+  lhs << Z.topRightCorner(n, n), Z.bottomRightCorner(n, n) + I;
+  rhs << -(Z.topLeftCorner(n, n) + I), -Z.bottomLeftCorner(n, n);
+  Eigen::ColPivHouseholderQR<MatrixXd> qr(lhs);
+  qr.setThreshold(1e-10);
+  if (qr.rank() < n)
+    no_solution("(A, B) is not stabilisable: the stable invariant subspace of the Hamiltonian matrix is not the "
+                "graph of a matrix (rank " +
+                std::to_string(qr.rank()) + " < n = " + std::to_string(n) + ")");
+  MatrixXd P = symmetrize(qr.solve(rhs));
+  if (!P.allFinite()) no_solution("the stable invariant subspace gave a non-finite P");
+
+  // Newton-Kleinman refinement on the residual, while it lowers the relative backward residual.
+  auto residual = [&](const MatrixXd& X) -> MatrixXd { return A.transpose() * X + X * A - X * G * X + Qs; };
+  auto backward = [&](const MatrixXd& X, const MatrixXd& Res) {
+    return Res.norm() / (Qs.norm() + 2.0 * (A.transpose() * X).norm() + (X * G * X).norm());
+  };
+  MatrixXd Res = residual(P);
+  double br = backward(P, Res);
+  int refinements = 0;
+  for (int it = 0; it < 8 && br > std::numeric_limits<double>::epsilon(); ++it) {
+    const MatrixXd Pn = symmetrize(P + solve_lyapunov(A - G * P, -Res));
+    if (!Pn.allFinite()) break;
+    const MatrixXd Resn = residual(Pn);
+    const double brn = backward(Pn, Resn);
+    if (!(brn < br)) break;
+    const bool large_gain = brn < 0.5 * br;
+    P = Pn;
+    Res = Resn;
+    br = brn;
+    ++refinements;
+    if (!large_gain) break;
+  }
+
+  const MatrixXd Acl = A - G * P;
+  const double re = max_real_part(Acl);
+  if (!(re < 0.0))
+    no_solution("the computed P does not stabilise A - B K (largest real part of an eigenvalue " + format_double(re) +
+                "); (A, B) is probably not stabilisable");
+  const Eigen::VectorXd evP = Eigen::SelfAdjointEigenSolver<MatrixXd>(P, Eigen::EigenvaluesOnly).eigenvalues();
+  if (evP(0) < -1e-8 * std::max(1.0, evP.cwiseAbs().maxCoeff()))
+    no_solution("the stabilising P is not positive semidefinite (smallest eigenvalue " + format_double(evP(0)) + ")");
+
+  CareResult out;
+  out.P = P;
+  out.K = RinvBT * P;
+  out.residual = br;
+  out.sign_iterations = sign_iterations;
+  out.newton_refinements = refinements;
+  return out;
+}
+
+Mat6 vcp_A_c() {
+  Mat6 A = Mat6::Zero();
+  A.topRightCorner<3, 3>().setIdentity();
+  return A;
+}
+
+Mat63 vcp_B_c() {
+  Mat63 B = Mat63::Zero();
+  B.bottomRows<3>().setIdentity();
+  return B;
+}
+
+LqrResult vcp_lqr(const Mat6& Q_c, const Mat3& R_c, double k_c) {
+  require_spd(Q_c, "Q_c");
+  require_spd(R_c, "R_c");
+  require_nonnegative(k_c, "k_c");
+  const Mat6 A = vcp_A_c() + k_c * Mat6::Identity();
+  const CareResult care = solve_care(A, vcp_B_c(), Q_c, R_c);
+  LqrResult out;
+  out.P = care.P;
+  out.K = care.K;
+  return out;
+}
+
+}  // namespace vcpflight

@@ -1,0 +1,12 @@
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.12 CONFIG REQUIRED)
+
+pybind11_add_module(_core MODULE
+  bind_control.cpp
+  bind_core.cpp
+  convert.cpp
+  module.cpp
+)
+target_link_libraries(_core PRIVATE vcpflight::vcpflight)
+vcpflight_project_target(_core)
+install(TARGETS _core LIBRARY DESTINATION vcpflight)

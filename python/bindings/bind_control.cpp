@@ -1,0 +1,280 @@
+#include <optional>
+
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "vcpflight/analysis.hpp"
+#include "vcpflight/controller.hpp"
+#include "vcpflight/riccati.hpp"
+#include "vcpflight/validation.hpp"
+
+namespace vcpflight::bindings {
+
+namespace {
+
+const Reference kZeroReference;
+const Reference& ref_or_zero(const Reference* ref) { return ref ? *ref : kZeroReference; }
+
+void bind_riccati(py::module_& m) {
+  py::class_<CareResult>(m, "CareResult", "Stabilising solution of the CARE: P, K = R^-1 B^T P and diagnostics.")
+      .def_readonly("P", &CareResult::P)
+      .def_readonly("K", &CareResult::K)
+      .def_readonly("residual", &CareResult::residual, "relative backward residual of the CARE")
+      .def_readonly("sign_iterations", &CareResult::sign_iterations)
+      .def_readonly("newton_refinements", &CareResult::newton_refinements)
+      .def("__repr__", [](const CareResult& r) {
+        return "CareResult(P=" + format_matrix(r.P) + ", K=" + format_matrix(r.K) +
+               ", residual=" + format_double(r.residual) + ")";
+      });
+  m.def("solve_care",
+        [](py::handle A, py::handle B, py::handle Q, py::handle R) {
+          return solve_care(to_matrix(A, "A"), to_matrix(B, "B"), to_matrix(Q, "Q"), to_matrix(R, "R"));
+        },
+        py::arg("A"), py::arg("B"), py::arg("Q"), py::arg("R"),
+        "Stabilising solution of A^T P + P A - P B R^-1 B^T P + Q = 0 (matrix sign function + Newton\n"
+        "refinement). Raises NoStabilizingSolutionError when none exists, ValueError for bad input.");
+
+  py::class_<LqrResult>(m, "LqrResult", "The LQR design of sections 5.1 and 7.1: P (6x6) and K (3x6), in that order.")
+      .def_readonly("P", &LqrResult::P)
+      .def_readonly("K", &LqrResult::K)
+      .def("__iter__", [](const LqrResult& r) { return py::iter(py::make_tuple(r.P, r.K)); })
+      .def("__repr__", [](const LqrResult& r) {
+        return "LqrResult(P=" + format_matrix(r.P) + ", K=" + format_matrix(r.K) + ")";
+      });
+  m.def("vcp_lqr",
+        [](py::handle Q_c, py::handle R_c, double k_c) {
+          return vcp_lqr(Q_c.is_none() ? paper_Q_c() : to_fixed<6, 6>(Q_c, "Q_c"),
+                         R_c.is_none() ? paper_R_c() : to_fixed<3, 3>(R_c, "R_c"), k_c);
+        },
+        py::arg("Q_c") = py::none(), py::arg("R_c") = py::none(), py::arg("k_c") = 0.0,
+        "P and K from the CARE of (A_c + k_c I, B_c, Q_c, R_c) (Eq. (15), section 7.1).\n"
+        "Defaults: the paper's Q_c = diag(100, 100, 100, 10, 10, 10), R_c = 0.01 I.");
+  m.def("vcp_A_c", &vcp_A_c, "A_c of Eq. (12).");
+  m.def("vcp_B_c", &vcp_B_c, "B_c of Eq. (12).");
+  m.def("paper_Q_c", &paper_Q_c, "Q_c = diag(100, 100, 100, 10, 10, 10) of section 7.2.");
+  m.def("paper_R_c", &paper_R_c, "R_c = 0.01 I of section 7.2.");
+  m.def("gamma_from_mg_m_s", &gamma_from_mg_m_s, py::arg("gamma_mg_m_s"),
+        "The adaptation gain Gamma in SI [kg^2] from its value in the mg-m-s system of the authors'\n"
+        "code: Gamma_SI = 1e-12 Gamma (NOTES section 2). The paper's 0.3 is 0.3e-12 in SI.");
+}
+
+void bind_gains(py::module_& m) {
+  const Gains d;
+  py::class_<Gains>(m, "Gains",
+                    "Every gain of the VCP controllers (SI units; immutable, use replace()). Defaults: the\n"
+                    "paper's section 7.2 with k_c = 0. Gamma is in kg^2: the paper's 0.3 (mg-m-s) is 0.3e-12.")
+      .def(py::init([](double alpha, py::handle Q_c, py::handle R_c, double k_c, double k_w, double Gamma,
+                       double b_lower, double b_upper, double k_p, double k_p_factor, int k_p_grid,
+                       bool allow_k_p_below_bound) {
+             Gains g;
+             g.alpha = alpha;
+             if (!Q_c.is_none()) g.Q_c = to_fixed<6, 6>(Q_c, "Q_c");
+             if (!R_c.is_none()) g.R_c = to_fixed<3, 3>(R_c, "R_c");
+             g.k_c = k_c;
+             g.k_w = k_w;
+             g.Gamma = Gamma;
+             g.b_lower = b_lower;
+             g.b_upper = b_upper;
+             g.k_p = k_p;
+             g.k_p_factor = k_p_factor;
+             g.k_p_grid = k_p_grid;
+             g.allow_k_p_below_bound = allow_k_p_below_bound;
+             g.validate();
+             return g;
+           }),
+           py::kw_only(), py::arg("alpha") = d.alpha, py::arg("Q_c") = py::none(), py::arg("R_c") = py::none(),
+           py::arg("k_c") = d.k_c, py::arg("k_w") = d.k_w, py::arg("Gamma") = d.Gamma, py::arg("b_lower") = d.b_lower,
+           py::arg("b_upper") = d.b_upper, py::arg("k_p") = d.k_p, py::arg("k_p_factor") = d.k_p_factor,
+           py::arg("k_p_grid") = d.k_p_grid, py::arg("allow_k_p_below_bound") = d.allow_k_p_below_bound,
+           "alpha [-] > 0; Q_c (6x6), R_c (3x3) symmetric positive definite (None: the paper's);\n"
+           "k_c [1/s] >= 0; k_w [N m s] >= 0; Gamma [kg^2] > 0; I_b = [b_lower, b_upper] [N s/m];\n"
+           "k_p > 0, or 0 for k_p_factor x the Lemma 2 bound maximised over I_b on k_p_grid points.")
+      .def_static("paper", &Gains::paper, py::arg("k_c") = 0.0, "The paper's gains (section 7.2) with this k_c.")
+      .def_readonly("alpha", &Gains::alpha)
+      .def_readonly("Q_c", &Gains::Q_c)
+      .def_readonly("R_c", &Gains::R_c)
+      .def_readonly("k_c", &Gains::k_c)
+      .def_readonly("k_w", &Gains::k_w)
+      .def_readonly("Gamma", &Gains::Gamma)
+      .def_readonly("b_lower", &Gains::b_lower)
+      .def_readonly("b_upper", &Gains::b_upper)
+      .def_readonly("k_p", &Gains::k_p)
+      .def_readonly("k_p_factor", &Gains::k_p_factor)
+      .def_readonly("k_p_grid", &Gains::k_p_grid)
+      .def_readonly("allow_k_p_below_bound", &Gains::allow_k_p_below_bound)
+      .def_property_readonly("I_b", [](const Gains& g) { return py::make_tuple(g.b_lower, g.b_upper); },
+                             "(b_lower, b_upper) [N s/m]")
+      .def("replace",
+           [](py::object self, const py::kwargs& kw) {
+             return replace_fields(self, kw,
+                                   {"alpha", "Q_c", "R_c", "k_c", "k_w", "Gamma", "b_lower", "b_upper", "k_p",
+                                    "k_p_factor", "k_p_grid", "allow_k_p_below_bound"});
+           },
+           "A copy with the given fields changed (validated).")
+      .def("validate", &Gains::validate)
+      .def("__repr__", &Gains::repr)
+      .def(py::pickle(
+          [](const Gains& g) {
+            return py::make_tuple(g.alpha, g.Q_c, g.R_c, g.k_c, g.k_w, g.Gamma, g.b_lower, g.b_upper, g.k_p,
+                                  g.k_p_factor, g.k_p_grid, g.allow_k_p_below_bound);
+          },
+          [](const py::tuple& t) {
+            Gains g;
+            g.alpha = t[0].cast<double>();
+            g.Q_c = t[1].cast<Mat6>();
+            g.R_c = t[2].cast<Mat3>();
+            g.k_c = t[3].cast<double>();
+            g.k_w = t[4].cast<double>();
+            g.Gamma = t[5].cast<double>();
+            g.b_lower = t[6].cast<double>();
+            g.b_upper = t[7].cast<double>();
+            g.k_p = t[8].cast<double>();
+            g.k_p_factor = t[9].cast<double>();
+            g.k_p_grid = t[10].cast<int>();
+            g.allow_k_p_below_bound = t[11].cast<bool>();
+            g.validate();
+            return g;
+          }));
+}
+
+void bind_controller(py::module_& m) {
+  py::class_<Reference>(m, "Reference", "phi(t), phi_dot(t), phi_ddot(t) of the VCP reference at one time [m, m/s, m/s^2].")
+      .def(py::init([](py::handle phi, py::handle phi_dot, py::handle phi_ddot) {
+             Reference r;
+             if (!phi.is_none()) r.phi = to_vec3(phi, "phi");
+             if (!phi_dot.is_none()) r.phi_dot = to_vec3(phi_dot, "phi_dot");
+             if (!phi_ddot.is_none()) r.phi_ddot = to_vec3(phi_ddot, "phi_ddot");
+             r.validate("ref");
+             return r;
+           }),
+           py::arg("phi") = py::none(), py::arg("phi_dot") = py::none(), py::arg("phi_ddot") = py::none(),
+           "Each defaults (when omitted or None) to zero.")
+      .def_readonly("phi", &Reference::phi)
+      .def_readonly("phi_dot", &Reference::phi_dot)
+      .def_readonly("phi_ddot", &Reference::phi_ddot)
+      .def("__repr__", &Reference::repr)
+      .def(py::pickle([](const Reference& r) { return py::make_tuple(r.phi, r.phi_dot, r.phi_ddot); },
+                      [](const py::tuple& t) {
+                        Reference r;
+                        r.phi = t[0].cast<Vec3>();
+                        r.phi_dot = t[1].cast<Vec3>();
+                        r.phi_ddot = t[2].cast<Vec3>();
+                        return r;
+                      }));
+
+  py::class_<AdaptiveOutput>(m, "AdaptiveOutput", "u = (T, tau) [m/s^2, N m], b_hat_dot [N s/m / s] and f4 of (31).")
+      .def_readonly("u", &AdaptiveOutput::u)
+      .def_readonly("b_hat_dot", &AdaptiveOutput::b_hat_dot)
+      .def_readonly("f4", &AdaptiveOutput::f4)
+      .def("__repr__", [](const AdaptiveOutput& o) {
+        return "AdaptiveOutput(u=" + format_matrix(o.u) + ", b_hat_dot=" + format_double(o.b_hat_dot) +
+               ", f4=" + format_double(o.f4) + ")";
+      });
+
+  py::class_<VcpController>(m, "VcpController",
+                            "The VCP controllers (15), (30)-(31) and (33) for a vehicle model and gains.\n"
+                            "Construction solves the Riccati equation and picks k_p (Lemma 2, Theorem 8).")
+      .def(py::init<const VehicleParams&, const Gains&>(), py::arg("params") = VehicleParams(),
+           py::arg("gains") = Gains(),
+           "params: the controller's model of the vehicle (its b_w is what pfl() takes as known).")
+      .def_property_readonly("params", &VcpController::params)
+      .def_property_readonly("gains", &VcpController::gains)
+      .def_property_readonly("transform", &VcpController::transform)
+      .def_property_readonly("P", &VcpController::P, "CARE solution for (A_c + k_c I, B_c, Q_c, R_c)")
+      .def_property_readonly("K", &VcpController::K, "LQR gain R_c^-1 B_c^T P (3 x 6)")
+      .def_property_readonly("A_cl", &VcpController::A_cl, "A_c - B_c K")
+      .def_property_readonly("k_p", &VcpController::k_p)
+      .def_property_readonly("k_p_bound", &VcpController::k_p_bound,
+                             "max over I_b of lambda_M(S(b)) / lambda_m(Q_c) (Theorem 8)")
+      .def("pfl",
+           [](const VcpController& c, const State& x, const Reference* ref) { return c.pfl(x, ref_or_zero(ref)); },
+           py::arg("x"), py::arg("ref") = nullptr,
+           "Eq. (15): u = A^+(R) (-L_f^2 eta1(x) - K eta) - k_w e4 omega_3 with the model's b_w;\n"
+           "with ref, Eq. (33) with b_hat = b_w.")
+      .def("adaptive", &VcpController::adaptive, py::arg("x"), py::arg("b_hat"),
+           "Eqs. (30)-(31): u and b_hat_dot for the estimate b_hat [N s/m].")
+      .def("tracking", &VcpController::tracking, py::arg("x"), py::arg("b_hat"), py::arg("ref"),
+           "Eq. (33) with (31): tracking of ref by the VCP with the estimate b_hat.")
+      .def("f4", [](const VcpController& c, const State& x, const Reference* ref) { return c.f4(x, ref_or_zero(ref)); },
+           py::arg("x"), py::arg("ref") = nullptr, "f4(x) of (31), corrected (NOTES section 1).")
+      .def("b_hat_dot", &VcpController::b_hat_dot, py::arg("b_hat"), py::arg("f4"),
+           "Eq. (31): Gamma f4 with projection onto I_b.")
+      .def("xi",
+           [](const VcpController& c, const State& x, const Reference* ref) {
+             x.validate("x");
+             return c.xi(x, ref_or_zero(ref));
+           },
+           py::arg("x"), py::arg("ref") = nullptr, "xi = (eta1 - phi, eta2 - phi_dot).")
+      .def("__repr__", &VcpController::repr);
+}
+
+void bind_analysis(py::module_& m) {
+  m.def("lyapunov_P_v", [](py::handle P, double k_p) { return lyapunov_P_v(to_fixed<6, 6>(P, "P"), k_p); },
+        py::arg("P"), py::arg("k_p"), "Eq. (24): blkdiag(I/2, k_p P).");
+  m.def("lyapunov_P_f",
+        [](const VehicleParams& p, double alpha, py::handle K, py::handle Q_c, double k_p, double b_w) {
+          return lyapunov_P_f(p, alpha, to_fixed<3, 6>(K, "K"), to_fixed<6, 6>(Q_c, "Q_c"), k_p, b_w);
+        },
+        py::arg("params"), py::arg("alpha"), py::arg("K"), py::arg("Q_c"), py::arg("k_p"), py::arg("b_w"),
+        "Eq. (26): P_f (9 x 9) for the drag coefficient b_w.");
+  m.def("lemma2_S",
+        [](const VehicleParams& p, double alpha, py::handle K, double b_w) {
+          return lemma2_S(p, alpha, to_fixed<3, 6>(K, "K"), b_w);
+        },
+        py::arg("params"), py::arg("alpha"), py::arg("K"), py::arg("b_w"), "Eq. (27): S (6 x 6).");
+  m.def("lemma2_bound",
+        [](const VehicleParams& p, double alpha, py::handle K, py::handle Q_c, double b_w) {
+          return lemma2_bound(p, alpha, to_fixed<3, 6>(K, "K"), to_fixed<6, 6>(Q_c, "Q_c"), b_w);
+        },
+        py::arg("params"), py::arg("alpha"), py::arg("K"), py::arg("Q_c"), py::arg("b_w"),
+        "Lemma 2: lambda_M(S) / lambda_m(Q_c).");
+  m.def("lemma2_bound_max",
+        [](const VehicleParams& p, double alpha, py::handle K, py::handle Q_c, double lo, double hi, int n) {
+          return lemma2_bound_max(p, alpha, to_fixed<3, 6>(K, "K"), to_fixed<6, 6>(Q_c, "Q_c"), lo, hi, n);
+        },
+        py::arg("params"), py::arg("alpha"), py::arg("K"), py::arg("Q_c"), py::arg("b_lower"), py::arg("b_upper"),
+        py::arg("n_grid") = 1001, "Theorem 8: the Lemma 2 bound maximised over n_grid points of [b_lower, b_upper].");
+  m.def("lemma2_exact_threshold",
+        [](const VehicleParams& p, double alpha, py::handle K, py::handle Q_c, double b_w) {
+          return lemma2_exact_threshold(p, alpha, to_fixed<3, 6>(K, "K"), to_fixed<6, 6>(Q_c, "Q_c"), b_w);
+        },
+        py::arg("params"), py::arg("alpha"), py::arg("K"), py::arg("Q_c"), py::arg("b_w"),
+        "lambda_M(Q_c^-1/2 S Q_c^-1/2): P_f > 0 iff k_p exceeds it (<= the Lemma 2 bound).");
+  m.def("lyapunov_nu",
+        [](const VcpController& c, const State& x, const Reference* ref) { return lyapunov_nu(c, x, ref_or_zero(ref)); },
+        py::arg("controller"), py::arg("x"), py::arg("ref") = nullptr, "nu = (R (e3 x omega), xi) of (24).");
+  m.def("lyapunov_V",
+        [](const VcpController& c, const State& x, const Reference* ref) { return lyapunov_V(c, x, ref_or_zero(ref)); },
+        py::arg("controller"), py::arg("x"), py::arg("ref") = nullptr, "Eq. (23): V(x).");
+  m.def("lyapunov_V_dot",
+        [](const VcpController& c, const State& x, const StateDerivative& xdot, const Reference* ref) {
+          return lyapunov_V_dot(c, x, xdot, ref_or_zero(ref));
+        },
+        py::arg("controller"), py::arg("x"), py::arg("xdot"), py::arg("ref") = nullptr,
+        "dV/dt along the state derivative xdot (chain rule on (23)).");
+  m.def("zero_dynamics_h",
+        [](const VehicleParams& p, double alpha, double k_w, py::handle R, py::handle omega, double b_w) {
+          return zero_dynamics_h(p, alpha, k_w, to_mat3(R, "R"), to_vec3(omega, "omega"), b_w);
+        },
+        py::arg("params"), py::arg("alpha"), py::arg("k_w"), py::arg("R"), py::arg("omega"), py::arg("b_w"),
+        "Eq. (19), corrected (NOTES section 1): h(R, omega).");
+  m.def("zero_dynamics_g1",
+        [](const VehicleParams& p, double alpha, py::handle K, py::handle R, double b_w) {
+          return zero_dynamics_g1(p, alpha, to_fixed<3, 6>(K, "K"), to_mat3(R, "R"), b_w);
+        },
+        py::arg("params"), py::arg("alpha"), py::arg("K"), py::arg("R"), py::arg("b_w"), "Eq. (20): g1(R) (3 x 6).");
+}
+
+}  // namespace
+
+void bind_control(py::module_& m) {
+  bind_riccati(m);
+  bind_gains(m);
+  bind_controller(m);
+  bind_analysis(m);
+}
+
+}  // namespace vcpflight::bindings

@@ -1,0 +1,320 @@
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "vcpflight/dynamics.hpp"
+#include "vcpflight/params.hpp"
+#include "vcpflight/so3.hpp"
+#include "vcpflight/validation.hpp"
+#include "vcpflight/vcp_coordinates.hpp"
+
+namespace vcpflight::bindings {
+
+namespace {
+
+Vec3 vec3_or(py::handle obj, const char* name, const Vec3& fallback) {
+  return obj.is_none() ? fallback : to_vec3(obj, name);
+}
+
+// Setter of a 3-vector field of State: shape-checked, finite, named "state.<field>".
+template <Vec3 State::*Field>
+auto vec3_setter(const char* field) {
+  return [field](State& x, py::handle v) {
+    const Vec3 a = to_vec3(v, field);
+    require_finite(a, ("state." + std::string(field)).c_str());
+    x.*Field = a;
+  };
+}
+
+void bind_so3(py::module_& m) {
+  m.def("hat", [](py::handle w) { return hat(to_vec3(w, "w")); }, py::arg("w"),
+        "hat(w) @ y == cross(w, y): the 3x3 skew-symmetric matrix of a 3-vector.");
+  m.def("vee", [](py::handle W) { return vee(to_mat3(W, "W")); }, py::arg("W"),
+        "Inverse of hat (of the skew-symmetric part of W).");
+  m.def("exp_so3", [](py::handle phi) {
+          const Vec3 p = to_vec3(phi, "phi");
+          require_finite(p, "phi");
+          return exp_so3(p);
+        },
+        py::arg("phi"), "Rodrigues' formula: the rotation by |phi| rad about phi / |phi|.");
+  m.def("log_so3", [](py::handle R) {
+          const Mat3 r = to_mat3(R, "R");
+          require_rotation(r, "R");
+          return log_so3(r);
+        },
+        py::arg("R"), "Principal logarithm of a rotation: phi with |phi| <= pi and exp_so3(phi) == R.");
+  m.def("axis_angle", [](py::handle axis, double angle) { return axis_angle(to_vec3(axis, "axis"), angle); },
+        py::arg("axis"), py::arg("angle"), "The rotation by angle [rad] about axis (normalised here).");
+  m.def("quat_to_rot", [](py::handle q) { return quat_to_rot_checked(to_vec4(q, "q"), "q"); }, py::arg("q"),
+        "Rotation matrix of a unit quaternion q = (w, x, y, z) (|q| within 1e-6 of 1; normalised first).");
+  m.def("rot_to_quat", [](py::handle R) {
+          const Mat3 r = to_mat3(R, "R");
+          require_rotation(r, "R");
+          return rot_to_quat(r);
+        },
+        py::arg("R"), "Unit quaternion (w, x, y, z) with w >= 0 of a rotation matrix.");
+  m.def("quat_multiply", [](py::handle p, py::handle q) { return quat_multiply(to_vec4(p, "p"), to_vec4(q, "q")); },
+        py::arg("p"), py::arg("q"), "Hamilton product p * q of quaternions (w, x, y, z).");
+  m.def("quat_derivative",
+        [](py::handle q, py::handle omega) { return quat_derivative(to_vec4(q, "q"), to_vec3(omega, "omega")); },
+        py::arg("q"), py::arg("omega"), "dq/dt = q * (0, omega) / 2 for the body angular velocity omega [rad/s].");
+  m.def("rotation_distance", [](py::handle R1, py::handle R2) {
+          const Mat3 a = to_mat3(R1, "R1"), b = to_mat3(R2, "R2");
+          require_rotation(a, "R1");
+          require_rotation(b, "R2");
+          return rotation_distance(a, b);
+        },
+        py::arg("R1"), py::arg("R2"), "Eq. (7): d_R(R1, R2) = ||I - R1^T R2||_F.");
+  m.def("orthonormality_error", [](py::handle M) { return orthonormality_error(to_mat3(M, "M")); }, py::arg("M"),
+        "||M^T M - I||_F.");
+  m.def("project_to_so3", [](py::handle M) { return project_to_so3(to_mat3(M, "M")); }, py::arg("M"),
+        "The rotation nearest to M in the Frobenius norm (polar decomposition).");
+  m.def("tilt_angle", [](py::handle R) {
+          const Mat3 r = to_mat3(R, "R");
+          require_rotation(r, "R");
+          return tilt_angle(r);
+        },
+        py::arg("R"), "Angle [rad] between the body z axis R e3 and the world z axis, in [0, pi].");
+}
+
+void bind_params(py::module_& m) {
+  const VehicleParams d;
+  py::class_<VehicleParams>(m, "VehicleParams",
+                            "Physical parameters of the vehicle, SI units (immutable; use replace()).\n\n"
+                            "Defaults: the Harvard RoboBee of the paper's section 7.2, from the authors' code\n"
+                            "(pathyun/robobee) converted to SI, b_w from Fuller et al. (2014).")
+      .def(py::init([](double m_, double I_xx, double I_yy, double I_zz, double l, double b_w, double g) {
+             VehicleParams p;
+             p.m = m_;
+             p.I_xx = I_xx;
+             p.I_yy = I_yy;
+             p.I_zz = I_zz;
+             p.l = l;
+             p.b_w = b_w;
+             p.g = g;
+             p.validate();
+             return p;
+           }),
+           py::kw_only(), py::arg("m") = d.m, py::arg("I_xx") = d.I_xx, py::arg("I_yy") = d.I_yy,
+           py::arg("I_zz") = d.I_zz, py::arg("l") = d.l, py::arg("b_w") = d.b_w, py::arg("g") = d.g,
+           "m [kg], I_xx, I_yy, I_zz [kg m^2], l [m] (r_w = l e3), b_w [N s/m], g [m/s^2]; all finite and > 0.")
+      .def_readonly("m", &VehicleParams::m, "mass [kg]")
+      .def_readonly("I_xx", &VehicleParams::I_xx, "moment of inertia about body x [kg m^2]")
+      .def_readonly("I_yy", &VehicleParams::I_yy, "moment of inertia about body y [kg m^2]")
+      .def_readonly("I_zz", &VehicleParams::I_zz, "moment of inertia about body z [kg m^2]")
+      .def_readonly("l", &VehicleParams::l, "CoM to the wings' centre of pressure [m]")
+      .def_readonly("b_w", &VehicleParams::b_w, "stroke-averaged drag coefficient [N s/m]")
+      .def_readonly("g", &VehicleParams::g, "gravitational acceleration [m/s^2]")
+      .def_property_readonly("inertia", &VehicleParams::inertia, "diag(I_xx, I_yy, I_zz) [kg m^2]")
+      .def_property_readonly("r_w", &VehicleParams::r_w, "l e3 [m]")
+      .def_static("robobee", &VehicleParams::robobee, "The RoboBee of the paper (the defaults).")
+      .def_static("fuller2014", &VehicleParams::fuller2014,
+                  "Fuller et al. (2014): m = 111 mg, I = diag(1.5, 1.5, 0.5)e-9 kg m^2, l = 7 mm.")
+      .def("validate", &VehicleParams::validate, "Raise ValueError unless every field is finite and > 0.")
+      .def(
+          "replace",
+          [](py::object self, const py::kwargs& kw) {
+            return replace_fields(self, kw, {"m", "I_xx", "I_yy", "I_zz", "l", "b_w", "g"});
+          },
+          "A copy with the given fields changed (validated).")
+      .def("__repr__", &VehicleParams::repr)
+      .def(py::pickle(
+          [](const VehicleParams& p) { return py::make_tuple(p.m, p.I_xx, p.I_yy, p.I_zz, p.l, p.b_w, p.g); },
+          [](const py::tuple& t) {
+            VehicleParams p;
+            p.m = t[0].cast<double>();
+            p.I_xx = t[1].cast<double>();
+            p.I_yy = t[2].cast<double>();
+            p.I_zz = t[3].cast<double>();
+            p.l = t[4].cast<double>();
+            p.b_w = t[5].cast<double>();
+            p.g = t[6].cast<double>();
+            p.validate();
+            return p;
+          }));
+}
+
+void bind_dynamics(py::module_& m) {
+  py::class_<State>(m, "State",
+                    "A state x = (r, R, v, omega): CoM position r [m] and velocity v [m/s] in the inertial\n"
+                    "frame, attitude R (body to inertial, a rotation matrix), body angular velocity omega [rad/s].")
+      .def(py::init([](py::handle r, py::handle R, py::handle v, py::handle omega) {
+             State x;
+             x.r = vec3_or(r, "r", x.r);
+             if (!R.is_none()) x.R = to_mat3(R, "R");
+             x.v = vec3_or(v, "v", x.v);
+             x.omega = vec3_or(omega, "omega", x.omega);
+             x.validate("state");
+             return x;
+           }),
+           py::arg("r") = py::none(), py::arg("R") = py::none(), py::arg("v") = py::none(),
+           py::arg("omega") = py::none(),
+           "Each argument defaults (when omitted or None) to zero, or to the identity for R.\n"
+           "R must be a rotation to within 1e-9 (see project_to_so3).")
+      .def_property("r", [](const State& x) { return x.r; }, vec3_setter<&State::r>("r"),
+                    "CoM position in the inertial frame [m]")
+      .def_property(
+          "R", [](const State& x) { return x.R; },
+          [](State& x, py::handle v) {
+            const Mat3 R = to_mat3(v, "R");
+            require_rotation(R, "state.R");
+            x.R = R;
+          },
+          "attitude, body frame relative to the inertial frame")
+      .def_property("v", [](const State& x) { return x.v; }, vec3_setter<&State::v>("v"),
+                    "CoM velocity in the inertial frame [m/s]")
+      .def_property("omega", [](const State& x) { return x.omega; }, vec3_setter<&State::omega>("omega"),
+                    "body angular velocity [rad/s]")
+      .def("validate", [](const State& x) { x.validate("state"); }, "Raise ValueError unless finite with R in SO(3).")
+      .def("copy", [](const State& x) { return State(x); })
+      .def("__repr__", &State::repr)
+      .def(py::pickle([](const State& x) { return py::make_tuple(x.r, x.R, x.v, x.omega); },
+                      [](const py::tuple& t) {
+                        State x;
+                        x.r = t[0].cast<Vec3>();
+                        x.R = t[1].cast<Mat3>();
+                        x.v = t[2].cast<Vec3>();
+                        x.omega = t[3].cast<Vec3>();
+                        x.validate("state");
+                        return x;
+                      }));
+
+  py::class_<StateDerivative>(m, "StateDerivative", "dx/dt under Eqs. (1)-(4).")
+      .def_readonly("r_dot", &StateDerivative::r_dot, "Eq. (1) [m/s]")
+      .def_readonly("R_dot", &StateDerivative::R_dot, "Eq. (2): R hat(omega) [1/s]")
+      .def_readonly("v_dot", &StateDerivative::v_dot, "Eq. (3) [m/s^2]")
+      .def_readonly("omega_dot", &StateDerivative::omega_dot, "Eq. (4) [rad/s^2]")
+      .def("__repr__", [](const StateDerivative& d) {
+        return "StateDerivative(r_dot=" + format_matrix(d.r_dot) + ", R_dot=" + format_matrix(d.R_dot) +
+               ", v_dot=" + format_matrix(d.v_dot) + ", omega_dot=" + format_matrix(d.omega_dot) + ")";
+      });
+
+  m.def("drag_force", [](const VehicleParams& p, const State& x) {
+          x.validate("x");
+          return drag_force(p, x);
+        },
+        py::arg("params"), py::arg("x"), "Eq. (5): F_aero = -b_w (v + R (omega x r_w)) [N], inertial frame.");
+  m.def("drag_torque", [](const VehicleParams& p, const State& x) {
+          x.validate("x");
+          return drag_torque(p, x);
+        },
+        py::arg("params"), py::arg("x"), "Eq. (6): tau_aero = r_w x R^T F_aero [N m], body frame.");
+  m.def("plant_derivative",
+        [](const VehicleParams& p, const State& x, py::handle u) {
+          return plant_derivative_checked(p, x, to_vec4(u, "u"));
+        },
+        py::arg("params"), py::arg("x"), py::arg("u"),
+        "Eqs. (1)-(4) for u = (T, tau_1, tau_2, tau_3): T thrust per unit mass [m/s^2], tau [N m].");
+  m.def("state_distance", [](const State& x, const State& y) {
+          x.validate("x");
+          y.validate("y");
+          return state_distance(x, y);
+        },
+        py::arg("x"), py::arg("y"), "Eq. (8): the distance between two states.");
+}
+
+void bind_vcp(py::module_& m) {
+  py::class_<VcpState>(m, "VcpState", "Phi_alpha(x) = (eta1, eta2, R, omega) of Eq. (9).")
+      .def_readonly("eta1", &VcpState::eta1, "VCP position r + gamma R r_w [m]")
+      .def_readonly("eta2", &VcpState::eta2, "VCP velocity v + gamma R (omega x r_w) [m/s]")
+      .def_readonly("R", &VcpState::R)
+      .def_readonly("omega", &VcpState::omega)
+      .def_property_readonly("eta", &VcpState::eta, "(eta1, eta2)")
+      .def("__repr__", &VcpState::repr);
+
+  py::class_<VcpTransform>(m, "VcpTransform",
+                           "Phi_alpha and the Lie-derivative terms of section 4 (Eqs. (9)-(14)) for a vehicle\n"
+                           "and a VCP gain alpha > 0 (gamma = 1 + alpha).")
+      .def(py::init<const VehicleParams&, double>(), py::arg("params") = VehicleParams(), py::arg("alpha") = 3.0)
+      .def_property_readonly("params", &VcpTransform::params)
+      .def_property_readonly("alpha", &VcpTransform::alpha)
+      .def_property_readonly("gamma", &VcpTransform::gamma, "1 + alpha")
+      .def("forward", [](const VcpTransform& t, const State& x) { x.validate("x"); return t.forward(x); },
+           py::arg("x"), "Eq. (9): Phi_alpha(x).")
+      .def("inverse",
+           [](const VcpTransform& t, py::handle eta1, py::handle eta2, py::handle R, py::handle omega) {
+             VcpState z;
+             z.eta1 = to_vec3(eta1, "eta1");
+             z.eta2 = to_vec3(eta2, "eta2");
+             z.R = to_mat3(R, "R");
+             z.omega = to_vec3(omega, "omega");
+             require_finite(z.eta1, "eta1");
+             require_finite(z.eta2, "eta2");
+             require_finite(z.omega, "omega");
+             require_rotation(z.R, "R");
+             return t.inverse(z);
+           },
+           py::arg("eta1"), py::arg("eta2"), py::arg("R"), py::arg("omega"), "Phi_alpha^-1: the State of (eta1, eta2, R, omega).")
+      .def("eta", [](const VcpTransform& t, const State& x) { x.validate("x"); return t.eta(x); }, py::arg("x"),
+           "(eta1, eta2) of Eq. (9).")
+      .def("f1",
+           [](const VcpTransform& t, py::handle R, py::handle omega) {
+             const Mat3 r = to_mat3(R, "R");
+             require_rotation(r, "R");
+             const Vec3 w = to_vec3(omega, "omega");
+             require_finite(w, "omega");
+             return t.f1(r, w);
+           },
+           py::arg("R"), py::arg("omega"), "f1(R, omega) of Eq. (10) [m/s^2].")
+      .def("C1", [](const VcpTransform& t, py::handle R) {
+             const Mat3 r = to_mat3(R, "R");
+             require_rotation(r, "R");
+             return t.C1(r);
+           }, py::arg("R"), "C1(R) of Eq. (10) [1/kg].")
+      .def("C2", [](const VcpTransform& t, py::handle R) {
+             const Mat3 r = to_mat3(R, "R");
+             require_rotation(r, "R");
+             return t.C2(r);
+           }, py::arg("R"), "C2(R) of Eq. (10) [m/kg].")
+      .def("lf2_eta1",
+           [](const VcpTransform& t, const State& x, std::optional<double> b_w) {
+             x.validate("x");
+             const double b = b_w ? *b_w : t.params().b_w;
+             require_positive(b, "b_w");
+             return t.lf2_eta1(x, b);
+           },
+           py::arg("x"), py::arg("b_w") = py::none(),
+           "Eq. (10): L_f^2 eta1(x) for the drag coefficient b_w (default: the vehicle's).")
+      .def("A", [](const VcpTransform& t, py::handle R) {
+             const Mat3 r = to_mat3(R, "R");
+             require_rotation(r, "R");
+             return t.A(r);
+           }, py::arg("R"), "Eq. (11): A(R) = [R e3, -gamma R hat(r_w) I^-1] (3 x 4).")
+      .def("A_pinv", [](const VcpTransform& t, py::handle R) {
+             const Mat3 r = to_mat3(R, "R");
+             require_rotation(r, "R");
+             return t.A_pinv(r);
+           }, py::arg("R"), "A(R)^+ = M^+ R^T in closed form (NOTES section 3) (4 x 3).")
+      .def_property_readonly("M", &VcpTransform::M, "The constant M with A(R) = R M.")
+      .def_property_readonly("M_pinv", &VcpTransform::M_pinv, "M^+ = M^T (M M^T)^-1, from the parameters.")
+      .def("eta_dot",
+           [](const VcpTransform& t, const State& x, py::handle u, std::optional<double> b_w) {
+             x.validate("x");
+             const Vec4 uu = to_vec4(u, "u");
+             require_finite(uu, "u");
+             return t.eta_dot(x, uu, b_w ? *b_w : t.params().b_w);
+           },
+           py::arg("x"), py::arg("u"), py::arg("b_w") = py::none(), "Eq. (12): d/dt (eta1, eta2).")
+      .def("omega_dot",
+           [](const VcpTransform& t, const State& x, py::handle u, std::optional<double> b_w) {
+             x.validate("x");
+             const Vec4 uu = to_vec4(u, "u");
+             require_finite(uu, "u");
+             return t.omega_dot(x, uu, b_w ? *b_w : t.params().b_w);
+           },
+           py::arg("x"), py::arg("u"), py::arg("b_w") = py::none(), "Eq. (14): d/dt omega in VCP coordinates.")
+      .def("__repr__", &VcpTransform::repr);
+}
+
+}  // namespace
+
+void bind_core(py::module_& m) {
+  bind_so3(m);
+  bind_params(m);
+  bind_dynamics(m);
+  bind_vcp(m);
+}
+
+}  // namespace vcpflight::bindings

@@ -1,0 +1,8 @@
+#pragma once
+// One function per group of bindings; module.cpp calls them in order.
+#include <pybind11/pybind11.h>
+
+namespace vcpflight::bindings {
+void bind_core(pybind11::module_& m);     // so3, params, dynamics, VCP coordinates
+void bind_control(pybind11::module_& m);  // Riccati, controllers, analysis
+}  // namespace vcpflight::bindings

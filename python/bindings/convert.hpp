@@ -1,0 +1,45 @@
+#pragma once
+// NumPy <-> Eigen argument conversion for the bindings, with error messages that name the
+// argument and the expected shape. Conversion only: no maths lives in the binding layer.
+
+#include <initializer_list>
+#include <string>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <Eigen/Core>
+
+namespace vcpflight::bindings {
+
+namespace py = pybind11;
+
+/// A float64, C-contiguous view of obj (a copy when needed) after checking that it is a real
+/// numeric array-like of the given shape (cols = -1: a 1-D array of `rows` entries;
+/// rows = cols = -2: any 2-D shape). TypeError for None or non-numeric input, ValueError for
+/// a wrong shape; both name the argument and the expected shape.
+using DoubleArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+DoubleArray as_array(py::handle obj, const char* name, long rows, long cols);
+
+template <int Rows, int Cols>
+Eigen::Matrix<double, Rows, Cols> to_fixed(py::handle obj, const char* name) {
+  const auto a = as_array(obj, name, Rows, Cols == 1 ? -1 : Cols);
+  Eigen::Matrix<double, Rows, Cols> out;
+  const double* d = a.data();
+  for (int i = 0; i < Rows; ++i)
+    for (int j = 0; j < Cols; ++j) out(i, j) = d[i * Cols + j];
+  return out;
+}
+
+inline Eigen::Vector3d to_vec3(py::handle obj, const char* name) { return to_fixed<3, 1>(obj, name); }
+inline Eigen::Vector4d to_vec4(py::handle obj, const char* name) { return to_fixed<4, 1>(obj, name); }
+inline Eigen::Matrix3d to_mat3(py::handle obj, const char* name) { return to_fixed<3, 3>(obj, name); }
+
+/// Any 2-D real array (for the general Riccati solver).
+Eigen::MatrixXd to_matrix(py::handle obj, const char* name);
+
+/// obj.replace(**changes): a new object of obj's class built from obj's `fields` and the
+/// changes (so the constructor validates); TypeError for an unknown field.
+py::object replace_fields(py::object self, const py::kwargs& changes, std::initializer_list<const char*> fields);
+
+}  // namespace vcpflight::bindings

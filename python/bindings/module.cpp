@@ -1,0 +1,15 @@
+// The compiled core of vcpflight, exposed as vcpflight._core. Thin: each binding converts
+// arguments, calls the C++ library and converts the result back.
+#include <pybind11/pybind11.h>
+
+#include "bindings.hpp"
+#include "vcpflight/riccati.hpp"
+#include "vcpflight/version.hpp"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "vcpflight._core: the C++ core of vcpflight (SI units throughout).";
+  m.attr("__version__") = VCPFLIGHT_VERSION_STRING;
+  pybind11::register_exception<vcpflight::NoStabilizingSolution>(m, "NoStabilizingSolutionError", PyExc_ValueError);
+  vcpflight::bindings::bind_core(m);
+  vcpflight::bindings::bind_control(m);
+}

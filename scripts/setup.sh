@@ -1,0 +1,55 @@
+#!/usr/bin/env bash
+# Sets up what vcpflight needs, and only what is missing (idempotent; quick when all is there):
+#  1. Debian packages: a C/C++ compiler, Eigen, SUNDIALS, GoogleTest, Google Benchmark, and the
+#     Python venv/headers packages if the system Python lacks them (needs root; without root it
+#     says what to install and stops).
+#  2. A virtual environment in .venv with the build tools, the package (compiled by
+#     scikit-build-core into build/python, incrementally) and its test dependencies.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+say() { printf '[setup] %s\n' "$*"; }
+
+# --- 1. Debian packages -------------------------------------------------------------------
+debs=(g++ libeigen3-dev libsundials-dev libgtest-dev libbenchmark-dev)
+python_ok() {
+  command -v python3 >/dev/null 2>&1 &&
+    python3 -c 'import sys, sysconfig, os, ensurepip, venv; sys.exit(not (sys.version_info >= (3, 9) and os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h"))))' >/dev/null 2>&1
+}
+missing=()
+for p in "${debs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ! python_ok; then missing+=(python3 python3-venv python3-dev); fi
+if ((${#missing[@]})); then
+  if [[ $(id -u) -eq 0 ]]; then
+    say "installing Debian packages: ${missing[*]}"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq
+    apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+  else
+    say "missing Debian packages: ${missing[*]}"
+    say "run as root, or: sudo apt-get install ${missing[*]}"
+    exit 1
+  fi
+fi
+
+# --- 2. Python virtual environment ----------------------------------------------------------
+if [[ ! -x .venv/bin/python ]]; then
+  say "creating .venv"
+  python3 -m venv .venv
+fi
+py=.venv/bin/python
+# The stamp records what was installed; everything is skipped when nothing changed.
+stamp_file=.venv/.vcpflight-stamp
+stamp=$( { cat pyproject.toml; find CMakeLists.txt cmake cpp python -type f \( -name '*.py' -o -name '*.pyi' -o -name '*.cpp' -o -name '*.hpp' -o -name '*.in' -o -name '*.txt' -o -name '*.cmake' -o -name 'py.typed' \) -print0 | sort -z | xargs -0 sha256sum; } | sha256sum | cut -d' ' -f1)
+if [[ -f $stamp_file && $(cat "$stamp_file") == "$stamp" ]] && "$py" -c 'import vcpflight._core' 2>/dev/null; then
+  say "up to date"
+  exit 0
+fi
+build_requires=$("$py" -c 'import tomllib; print(" ".join(tomllib.load(open("pyproject.toml", "rb"))["build-system"]["requires"]))')
+say "installing build tools: $build_requires cmake ninja"
+"$py" -m pip install -q --disable-pip-version-check $build_requires cmake ninja
+say "building and installing vcpflight with its test dependencies (build/python)"
+"$py" -m pip install -q --disable-pip-version-check --no-build-isolation -Cbuild-dir=build/python ".[test]"
+echo "$stamp" >"$stamp_file"
+say "done"

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Sets up (scripts/setup.sh) and runs every test: the C++ GoogleTest suite and the installed-
+# package example (ctest), then the Python suite (pytest). Exits non-zero if any test fails.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+scripts/setup.sh
+export PATH="$PWD/.venv/bin:$PATH"
+jobs=${VCPFLIGHT_JOBS:-2}
+
+echo "[test] C++ library and GoogleTest suite (build/cpp)"
+cmake -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVCPFLIGHT_BUILD_TESTS=ON >/dev/null
+cmake --build build/cpp -j "$jobs"
+ctest --test-dir build/cpp --output-on-failure -j "$jobs"
+
+echo "[test] Python suite"
+python -m pytest -q

@@ -51,7 +51,9 @@ add_library(vcpflight STATIC
   cpp/src/dynamics.cpp
   cpp/src/params.cpp
   cpp/src/riccati.cpp
+  cpp/src/simulator.cpp
   cpp/src/so3.cpp
+  cpp/src/trajectory.cpp
   cpp/src/validation.cpp
   cpp/src/vcp_coordinates.cpp
 )

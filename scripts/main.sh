@@ -4,4 +4,4 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 scripts/setup.sh
-exec .venv/bin/vcpflight design --out results/design "$@"
+exec .venv/bin/vcpflight lissajous --out results/lissajous "$@"

@@ -4,6 +4,7 @@
 
 #include <initializer_list>
 #include <string>
+#include <vector>
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -34,6 +35,11 @@ Eigen::Matrix<double, Rows, Cols> to_fixed(py::handle obj, const char* name) {
 inline Eigen::Vector3d to_vec3(py::handle obj, const char* name) { return to_fixed<3, 1>(obj, name); }
 inline Eigen::Vector4d to_vec4(py::handle obj, const char* name) { return to_fixed<4, 1>(obj, name); }
 inline Eigen::Matrix3d to_mat3(py::handle obj, const char* name) { return to_fixed<3, 3>(obj, name); }
+
+/// A 1-D real array of any length, as a vector.
+std::vector<double> to_vector(py::handle obj, const char* name);
+/// An (n, 3) real array, as n 3-vectors.
+std::vector<Eigen::Vector3d> to_vec3_rows(py::handle obj, const char* name);
 
 /// Any 2-D real array (for the general Riccati solver).
 Eigen::MatrixXd to_matrix(py::handle obj, const char* name);

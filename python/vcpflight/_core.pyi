@@ -1,7 +1,7 @@
 """Type stubs for vcpflight._core (the compiled C++ core). SI units throughout."""
 
 from collections.abc import Iterator
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -269,3 +269,129 @@ def lyapunov_V(controller: VcpController, x: State, ref: Reference | None = None
 def lyapunov_V_dot(controller: VcpController, x: State, xdot: StateDerivative, ref: Reference | None = None) -> float: ...
 def zero_dynamics_h(params: VehicleParams, alpha: float, k_w: float, R: ArrayLike, omega: ArrayLike, b_w: float) -> Array: ...
 def zero_dynamics_g1(params: VehicleParams, alpha: float, K: ArrayLike, R: ArrayLike, b_w: float) -> Array: ...
+
+# --- references and simulation ----------------------------------------------------------
+class SetPoint:
+    def __init__(self, phi0: ArrayLike | None = None) -> None: ...
+    @property
+    def phi0(self) -> Array: ...
+    def at(self, t: float) -> Reference: ...
+
+class Lissajous:
+    def __init__(
+        self,
+        *,
+        r_d: float = 0.1,
+        a: float = 2.0,
+        b: float = 3.0,
+        period: float = 1.0,
+        delta: float = 1.5707963267948966,
+        x0: float = 0.0,
+        y0: float = 0.0,
+        z: float = 0.3,
+    ) -> None: ...
+    r_d: float
+    a: float
+    b: float
+    period: float
+    delta: float
+    x0: float
+    y0: float
+    z: float
+    def at(self, t: float) -> Reference: ...
+
+class SampledReference:
+    def __init__(self, t: ArrayLike, phi: ArrayLike) -> None: ...
+    @property
+    def t(self) -> Array: ...
+    @property
+    def phi(self) -> Array: ...
+    def at(self, t: float) -> Reference: ...
+
+class SimulationOptions:
+    def __init__(
+        self,
+        *,
+        t_final: float = 10.0,
+        output_dt: float = 1e-3,
+        output_times: ArrayLike | None = None,
+        method: Literal["adams", "bdf"] = "adams",
+        rtol: float = 1e-8,
+        atol: float = 1e-10,
+        atol_b_hat: float = 1e-14,
+        max_steps: int = 100000,
+        max_step: float = 0.0,
+        mode: Literal["continuous", "sampled"] = "continuous",
+        sample_rate: float = 1e4,
+        divergence_limit: float = 1e4,
+    ) -> None: ...
+    t_final: float
+    output_dt: float
+    output_times: Array | None
+    method: str
+    rtol: float
+    atol: float
+    atol_b_hat: float
+    max_steps: int
+    max_step: float
+    mode: str
+    sample_rate: float
+    divergence_limit: float
+    def resolved_output_times(self) -> Array: ...
+    def replace(self, **changes: Any) -> SimulationOptions: ...
+
+class SimulationResult:
+    t: Array
+    r: Array
+    R: Array
+    v: Array
+    omega: Array
+    b_hat: Array
+    u: Array
+    phi: Array
+    phi_dot: Array
+    phi_ddot: Array
+    xi: Array
+    V: Array
+    quaternion_norm: Array
+    success: bool
+    message: str
+    flag_name: str
+    flag: int
+    t_end: float
+    stats: dict[str, float]
+    def __len__(self) -> int: ...
+
+class Simulator:
+    def __init__(
+        self,
+        plant: VehicleParams,
+        controller: VcpController,
+        kind: Literal["adaptive", "pfl"] = "adaptive",
+        reference: SetPoint | Lissajous | SampledReference | None = None,
+        options: SimulationOptions | None = None,
+    ) -> None: ...
+    def run(self, x0: State, b_hat0: float | None = None) -> SimulationResult: ...
+    def rhs(self, t: float, y: ArrayLike) -> Array: ...
+    def control(self, t: float, x: State, b_hat: float) -> AdaptiveOutput: ...
+    @staticmethod
+    def pack(x: State, b_hat: float) -> Array: ...
+    @staticmethod
+    def unpack(y: ArrayLike) -> tuple[State, float]: ...
+    plant: VehicleParams
+    controller: VcpController
+    kind: str
+    reference: SetPoint | Lissajous | SampledReference
+    options: SimulationOptions
+
+class PaperScenario:
+    @staticmethod
+    def make(k_c: float = 0.0) -> PaperScenario: ...
+    plant: VehicleParams
+    gains: Gains
+    reference: Lissajous
+    options: SimulationOptions
+    x0: State
+    b_hat0: float
+    def simulator(self) -> Simulator: ...
+    def run(self) -> SimulationResult: ...

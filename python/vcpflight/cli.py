@@ -2,6 +2,9 @@
 
 Subcommands:
 
+``lissajous``
+    The paper's section 7.2 experiment (Fig. 2): VCP tracking of the Lissajous curve for
+    each k_c, with figures, a summary table (JSON, CSV) and the trajectories (.npz).
 ``design``
     The gain design of sections 5.1 and 7.1 for the paper's RoboBee: LQR gain, closed-loop
     eigenvalues, the Lemma 2 / Theorem 8 bound and k_p, for each k_c given.
@@ -13,6 +16,7 @@ import argparse
 import json
 import sys
 from collections.abc import Sequence
+from dataclasses import fields
 from pathlib import Path
 
 from . import __version__
@@ -52,6 +56,22 @@ def _cmd_design(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_lissajous(args: argparse.Namespace) -> int:
+    import matplotlib
+
+    matplotlib.use("Agg")  # files only, no screen
+    from .experiments.lissajous import LissajousConfig, format_summary, run_lissajous, summarize, write_lissajous_outputs
+
+    # every option's dest is the name of a LissajousConfig field
+    names = {f.name for f in fields(LissajousConfig)}
+    config = LissajousConfig(**{k: v for k, v in vars(args).items() if k in names})
+    results = run_lissajous(config)
+    print(format_summary([summarize(t) for t in results.values()]))
+    paths = write_lissajous_outputs(results, config, args.out, plots=not args.no_plots)
+    print(f"wrote {len(paths)} files to {args.out}")
+    return 0 if all(t.success for t in results.values()) else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``vcpflight`` command (SI units throughout)."""
     parser = argparse.ArgumentParser(
@@ -60,6 +80,60 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"vcpflight {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    from .experiments.lissajous import LissajousConfig
+
+    d = LissajousConfig()
+    lj = sub.add_parser(
+        "lissajous",
+        help="the paper's Lissajous tracking experiment (Fig. 2), with figures and a summary",
+        description="VCP tracking of the Lissajous curve (35)-(37) by the adaptive controller (33) with (31), as in "
+        "the paper's section 7.2, once per k_c. Writes Fig. 2(a)-(c), tracking error, tilt, inputs and V plots "
+        "(PNG, PDF), summary.json/.csv, config.json and trajectory_kc<k>.npz to --out. SI units throughout.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    lj.add_argument("--out", type=Path, default=Path("results/lissajous"), help="output folder")
+    lj.add_argument("--no-plots", action="store_true", help="write the tables and trajectories only")
+    lj.add_argument("--k-c", dest="k_c_values", type=_nonnegative_float, nargs="+", default=list(d.k_c_values),
+                    help="eigenvalue shifts k_c [1/s], one run each")
+    lj.add_argument("--controller", choices=["adaptive", "pfl"], default=d.controller,
+                    help="adaptive: (33) with (31); pfl: (33) with b_w known")
+    lj.add_argument("--plant", choices=["robobee", "fuller2014"], default=d.plant, help="vehicle parameter set")
+    g = lj.add_argument_group("reference (35)-(37)")
+    g.add_argument("--r-d", type=_nonnegative_float, default=d.r_d, help="amplitude r_d [m]")
+    g.add_argument("--a", type=float, default=d.a, help="x frequency multiple a [-]")
+    g.add_argument("--b", type=float, default=d.b, help="y frequency multiple b [-]")
+    g.add_argument("--period", type=_positive_float, default=d.period, help="T_period [s]")
+    g.add_argument("--delta", type=float, default=d.delta, help="x phase delta [rad] (not given in the paper)")
+    g.add_argument("--z", type=float, default=d.z, help="height [m]")
+    g = lj.add_argument_group("gains")
+    g.add_argument("--alpha", type=_positive_float, default=d.alpha, help="VCP gain alpha [-]")
+    g.add_argument("--Gamma", type=_positive_float, default=d.Gamma,
+                   help="adaptation gain [kg^2] (the paper's 0.3 is in mg-m-s units: 0.3e-12 in SI)")
+    g.add_argument("--k-w", type=_nonnegative_float, default=d.k_w, help="yaw damping k_w [N m s]")
+    g.add_argument("--b-lower-factor", type=_positive_float, default=d.b_lower_factor,
+                   help="lower end of I_b as a multiple of the plant's b_w")
+    g.add_argument("--b-upper-factor", type=_positive_float, default=d.b_upper_factor,
+                   help="upper end of I_b as a multiple of the plant's b_w")
+    g.add_argument("--b-hat0", type=_positive_float, default=None,
+                   help="initial estimate b_hat(0) [N s/m] (default: the lower end of I_b)")
+    g = lj.add_argument_group("initial state")
+    g.add_argument("--r0", type=float, nargs=3, default=list(d.r0), metavar=("X", "Y", "Z"), help="r(0) [m]")
+    g.add_argument("--tilt0-deg", type=float, default=d.tilt0_deg, help="R(0): rotation angle [deg] ...")
+    g.add_argument("--tilt0-axis", type=float, nargs=3, default=list(d.tilt0_axis), metavar=("X", "Y", "Z"),
+                   help="... about this axis")
+    g = lj.add_argument_group("integration")
+    g.add_argument("--t-final", type=_positive_float, default=d.t_final, help="duration [s]")
+    g.add_argument("--output-dt", type=_positive_float, default=d.output_dt, help="output spacing [s]")
+    g.add_argument("--rtol", type=_positive_float, default=d.rtol, help="CVODE relative tolerance")
+    g.add_argument("--atol", type=_positive_float, default=d.atol, help="CVODE absolute tolerance (SI state units)")
+    g.add_argument("--method", choices=["adams", "bdf"], default=d.method, help="CVODE method")
+    g.add_argument("--mode", choices=["continuous", "sampled"], default=d.mode,
+                   help="control law in the right-hand side, or sampled with a zero-order hold")
+    g.add_argument("--sample-rate", type=_positive_float, default=d.sample_rate, help="controller rate [Hz] (sampled)")
+    g.add_argument("--glyph-time", type=_nonnegative_float, default=d.glyph_time,
+                   help="Fig. 2(a) draws body glyphs for t below this [s]")
+    lj.set_defaults(func=_cmd_lissajous)
 
     design = sub.add_parser(
         "design",

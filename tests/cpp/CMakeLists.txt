@@ -6,7 +6,9 @@ add_executable(vcpflight_tests
   test_controller.cpp
   test_dynamics.cpp
   test_riccati.cpp
+  test_simulator.cpp
   test_so3.cpp
+  test_trajectory.cpp
   test_validation.cpp
   test_vcp_coordinates.cpp
 )

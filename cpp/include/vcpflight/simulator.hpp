@@ -1,0 +1,162 @@
+#pragma once
+/// \file simulator.hpp
+/// Closed-loop simulation (section 7.2) with SUNDIALS CVODE: the plant (1)-(6) with the true
+/// parameters, a VCP controller (PFL (15)/(33) with known b_w, or adaptive (30)-(31)/(33)),
+/// and the estimate b_hat as one more state.
+///
+/// The attitude is integrated as a unit quaternion (NOTES section 3: integrating the nine
+/// entries of R is unstable off SO(3)); the right-hand side normalises it where it is used,
+/// and every R handed out is the exact rotation of the normalised quaternion.
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "vcpflight/controller.hpp"
+#include "vcpflight/dynamics.hpp"
+#include "vcpflight/params.hpp"
+#include "vcpflight/trajectory.hpp"
+#include "vcpflight/types.hpp"
+
+namespace vcpflight {
+
+/// Which control law closes the loop.
+enum class ControllerKind {
+  Pfl,       ///< Eq. (15) (and (33) for a moving reference) with the controller model's b_w; b_hat is constant
+  Adaptive,  ///< Eq. (30)/(33) with the adaptation law (31) and projection onto I_b
+};
+
+/// CVODE's linear multistep family.
+enum class Method {
+  Adams,  ///< Adams-Moulton with fixed-point iteration (non-stiff; the default)
+  Bdf,    ///< BDF with Newton iteration and a dense difference-quotient Jacobian (stiff)
+};
+
+/// How the controller is evaluated.
+enum class ControlMode {
+  Continuous,  ///< the control law inside the right-hand side
+  Sampled,     ///< zero-order hold at sample_rate: u and b_hat are updated at t_k = k / sample_rate
+               ///< from x(t_k), held until t_{k+1}, and CVODE is re-initialised at each sample
+};
+
+/// Options of a simulation. SI units.
+struct SimulationOptions {
+  double t_final = 10.0;            ///< final time [s], > 0 (the run starts at t = 0)
+  double output_dt = 1e-3;          ///< output spacing [s] when output_times is empty, > 0
+  std::vector<double> output_times; ///< explicit output times in [0, t_final], strictly increasing
+  Method method = Method::Adams;
+  double rtol = 1e-8;               ///< CVODE relative tolerance, > 0
+  double atol = 1e-10;              ///< absolute tolerance on r [m], q, v [m/s], omega [rad/s], > 0
+  double atol_b_hat = 1e-14;        ///< absolute tolerance on b_hat [N s/m], > 0
+  long max_steps = 100000;          ///< CVODE steps allowed between two outputs (or samples), > 0
+  double max_step = 0.0;            ///< largest step [s]; 0: no limit
+  ControlMode mode = ControlMode::Continuous;
+  double sample_rate = 1e4;         ///< controller rate [Hz] in sampled mode, > 0
+  /// The run stops (success = false, flag CV_ROOT_RETURN, found by CVODE's rootfinding) when
+  /// |r| [m], |v| [m/s] or |omega| [rad/s] reaches this, > 0.
+  double divergence_limit = 1e4;
+
+  /// Throws InvalidArgument naming the option, the value and the rule.
+  void validate() const;
+  /// The output times these options ask for (output_times, or 0, dt, 2 dt, ..., t_final).
+  std::vector<double> resolved_output_times() const;
+};
+
+/// CVODE's counters and the wall time of a run.
+struct SolverStats {
+  long steps = 0;                  ///< internal steps
+  long rhs_evaluations = 0;        ///< right-hand-side evaluations
+  long error_test_failures = 0;
+  long nonlinear_iterations = 0;
+  long nonlinear_convergence_failures = 0;
+  long jacobian_evaluations = 0;   ///< BDF only
+  long reinitialisations = 0;      ///< sampled mode: one per sample
+  long projection_events = 0;      ///< continuous adaptive mode: restarts where b_hat reached a bound of I_b
+  double last_step = 0.0;          ///< the last step size used [s]
+  double wall_time = 0.0;          ///< [s]
+};
+
+/// A simulated trajectory, one entry per output time, and how the run ended. On failure (a
+/// CVODE error, or divergence past options.divergence_limit) the vectors hold every output
+/// reached plus, last, the state where the run stopped.
+struct SimulationResult {
+  std::vector<double> t;          ///< [s]
+  std::vector<State> x;           ///< plant state (R an exact rotation)
+  std::vector<double> b_hat;      ///< drag estimate [N s/m] (the controller model's b_w for PFL)
+  std::vector<Input> u;           ///< input in effect (T [m/s^2], tau [N m])
+  std::vector<Reference> ref;     ///< reference at t
+  std::vector<Vec6> xi;           ///< VCP error (eta1 - phi, eta2 - phi_dot) [m, m/s]
+  std::vector<double> V;          ///< Lyapunov function (23) with xi
+  std::vector<double> quaternion_norm;  ///< norm of the integrated quaternion before normalisation
+  bool success = true;
+  std::string message;            ///< "" on success, else what went wrong, with the time
+  std::string flag_name;          ///< SUNDIALS' return flag name (e.g. CV_TOO_MUCH_WORK) on failure
+  int flag = 0;                   ///< SUNDIALS' return flag (0 on success)
+  double t_end = 0.0;             ///< the time reached [s]
+  SolverStats stats;
+};
+
+/// Closed-loop simulation of a vehicle and a VCP controller following a reference.
+/// Immutable; run() may be called concurrently from several threads.
+class Simulator {
+ public:
+  /// Dimension of the integrated state y = (r, q, v, omega, b_hat).
+  static constexpr int kDim = 14;
+  using Vector = Eigen::Matrix<double, kDim, 1>;
+
+  /// `plant`: the true vehicle; `controller`: the VCP controller (holding its own model of
+  /// the vehicle, which may differ from the plant). Throws InvalidArgument for invalid plant
+  /// parameters, reference or options.
+  Simulator(const VehicleParams& plant, const VcpController& controller, ControllerKind kind,
+            ReferenceTrajectory reference = SetPoint(), SimulationOptions options = SimulationOptions());
+
+  /// Runs from x0 with the estimate b_hat0 (which must lie in I_b for the adaptive
+  /// controller; it is ignored by PFL). Never throws for integrator failures: they are
+  /// reported in the result. Throws InvalidArgument for an invalid x0 or b_hat0.
+  SimulationResult run(const State& x0, double b_hat0) const;
+
+  /// The closed-loop right-hand side of continuous mode, dy/dt = f(t, y).
+  Vector rhs(double t, const Vector& y) const;
+  /// y from a state and an estimate (the quaternion with w >= 0).
+  static Vector pack(const State& x, double b_hat);
+  /// The state of y (R from the normalised quaternion) and, if wanted, b_hat.
+  static State unpack(const Vector& y, double* b_hat = nullptr);
+
+  const VehicleParams& plant() const { return plant_; }
+  const VcpController& controller() const { return controller_; }
+  ControllerKind kind() const { return kind_; }
+  const ReferenceTrajectory& reference() const { return reference_; }
+  const SimulationOptions& options() const { return options_; }
+
+  /// The control law as the simulator applies it: u and d b_hat/dt at (t, x, b_hat), with
+  /// b_hat clamped into I_b for the adaptive controller.
+  AdaptiveOutput control(double t, const State& x, double b_hat) const;
+
+ private:
+  VehicleParams plant_;
+  VcpController controller_;
+  ControllerKind kind_;
+  ReferenceTrajectory reference_;
+  SimulationOptions options_;
+};
+
+/// The paper's scenario of section 7.2 (NOTES section 4 for what it leaves open): RoboBee
+/// plant and controller model, gains alpha = 3, Q_c = diag(100, 100, 100, 10, 10, 10),
+/// R_c = 0.01 I, k_c, Gamma = 0.3e-12 kg^2, k_w = 0.45e-9, I_b = [0.4, 4] x 2e-4; the
+/// adaptive tracking controller (33); the Lissajous reference (35)-(37) with delta = pi/2;
+/// 10 s.
+struct PaperScenario {
+  VehicleParams plant;
+  Gains gains;
+  Lissajous reference;
+  SimulationOptions options;
+  State x0;       ///< r = (0, 0, 0.05), R = rotation of pi/4 about x, v = omega = 0
+  double b_hat0;  ///< the lower end of I_b (NOTES section 4)
+  /// The scenario for a given k_c (the paper runs 0 and 3).
+  static PaperScenario make(double k_c);
+  Simulator simulator() const;
+  SimulationResult run() const;
+};
+
+}  // namespace vcpflight

@@ -1,0 +1,68 @@
+#pragma once
+/// \file trajectory.hpp
+/// VCP references of section 7: a set point, the Lissajous curve (35)-(37), and a reference
+/// given as samples, interpolated by a C^2 cubic spline. A reference is a std::variant, so
+/// evaluating it in the simulator's inner loop involves no virtual call.
+
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "vcpflight/controller.hpp"
+#include "vcpflight/types.hpp"
+
+namespace vcpflight {
+
+/// phi(t) = phi0, a constant set point [m].
+struct SetPoint {
+  Vec3 phi0 = Vec3::Zero();
+  Reference at(double t) const;
+  void validate() const;
+  std::string repr() const;
+};
+
+/// Eqs. (35)-(37): phi_x = x0 + r_d cos(a w_f t + delta), phi_y = y0 + r_d cos(b w_f t),
+/// phi_z = z, with w_f = 2 pi / period. The paper: r_d = 0.1 m, a = 2, b = 3, period = 1 s,
+/// z = 0.3 m; delta is not given, pi/2 is the authors' code's value (NOTES section 4).
+struct Lissajous {
+  double r_d = 0.1;                      ///< amplitude [m], >= 0
+  double a = 2.0;                        ///< x frequency multiple [-]
+  double b = 3.0;                        ///< y frequency multiple [-]
+  double period = 1.0;                   ///< T_period [s], > 0
+  double delta = 1.5707963267948966;     ///< phase of the x component [rad]
+  double x0 = 0.0;                       ///< centre x [m]
+  double y0 = 0.0;                       ///< centre y [m]
+  double z = 0.3;                        ///< height [m]
+  Reference at(double t) const;
+  void validate() const;
+  std::string repr() const;
+};
+
+/// A reference from samples (t_i, phi_i), i = 0..n-1 (n >= 2, t strictly increasing),
+/// interpolated per axis by the cubic spline with not-a-knot end conditions (natural for
+/// n = 3 is replaced by the parabola through the three points; n = 2 gives the line), the
+/// same spline as scipy.interpolate.CubicSpline(t, phi). phi, phi_dot and phi_ddot are
+/// continuous in [t_0, t_{n-1}]. Before t_0 and after t_{n-1} the reference holds the end
+/// sample with zero derivatives (a vehicle asked to stop there).
+class SampledReference {
+ public:
+  SampledReference(std::vector<double> t, std::vector<Vec3> phi);
+  Reference at(double t) const;
+  const std::vector<double>& times() const { return t_; }
+  const std::vector<Vec3>& samples() const { return phi_; }
+  std::string repr() const;
+
+ private:
+  std::vector<double> t_;
+  std::vector<Vec3> phi_;
+  std::vector<Vec3> m_;  // second derivatives at the knots
+};
+
+/// Any reference the simulator can follow.
+using ReferenceTrajectory = std::variant<SetPoint, Lissajous, SampledReference>;
+
+/// phi, phi_dot, phi_ddot of a reference at time t.
+Reference evaluate(const ReferenceTrajectory& ref, double t);
+std::string repr(const ReferenceTrajectory& ref);
+
+}  // namespace vcpflight

@@ -1,0 +1,366 @@
+#include <optional>
+#include <string>
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "vcpflight/simulator.hpp"
+#include "vcpflight/trajectory.hpp"
+#include "vcpflight/validation.hpp"
+
+namespace vcpflight::bindings {
+
+namespace {
+
+template <class E>
+E parse_enum(const std::string& value, const char* name, std::initializer_list<std::pair<const char*, E>> choices) {
+  std::string allowed;
+  for (const auto& [text, e] : choices) {
+    if (value == text) return e;
+    allowed += (allowed.empty() ? "'" : ", '") + std::string(text) + "'";
+  }
+  throw InvalidArgument(std::string(name) + " must be one of " + allowed + ", got '" + value + "'");
+}
+const char* kind_name(ControllerKind k) { return k == ControllerKind::Pfl ? "pfl" : "adaptive"; }
+const char* method_name(Method m) { return m == Method::Adams ? "adams" : "bdf"; }
+const char* mode_name(ControlMode m) { return m == ControlMode::Continuous ? "continuous" : "sampled"; }
+
+// Rows of a vector of fixed-size Eigen objects as an (n, rows[, cols]) float64 array.
+template <class T, class F>
+py::array_t<double> stack(const std::vector<T>& items, std::vector<py::ssize_t> inner, F get) {
+  std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(items.size())};
+  shape.insert(shape.end(), inner.begin(), inner.end());
+  py::array_t<double> out(shape);
+  double* d = out.mutable_data();
+  py::ssize_t per = 1;
+  for (auto s : inner) per *= s;
+  for (std::size_t i = 0; i < items.size(); ++i) get(items[i], d + i * per);
+  return out;
+}
+template <int R, int C>
+void copy_row_major(const Eigen::Matrix<double, R, C>& m, double* d) {
+  for (int i = 0; i < R; ++i)
+    for (int j = 0; j < C; ++j) d[i * C + j] = m(i, j);
+}
+py::array_t<double> vector_of(const std::vector<double>& v) { return py::array_t<double>(v.size(), v.data()); }
+
+std::string options_repr(const SimulationOptions& o) {
+  return "SimulationOptions(t_final=" + format_double(o.t_final) + ", output_dt=" + format_double(o.output_dt) +
+         ", n_output_times=" + std::to_string(o.output_times.size()) + ", method='" + method_name(o.method) +
+         "', rtol=" + format_double(o.rtol) + ", atol=" + format_double(o.atol) +
+         ", atol_b_hat=" + format_double(o.atol_b_hat) + ", max_steps=" + std::to_string(o.max_steps) +
+         ", max_step=" + format_double(o.max_step) + ", mode='" + mode_name(o.mode) +
+         "', sample_rate=" + format_double(o.sample_rate) + ", divergence_limit=" + format_double(o.divergence_limit) +
+         ")";
+}
+
+void bind_references(py::module_& m) {
+  py::class_<SetPoint>(m, "SetPoint", "phi(t) = phi0, a constant VCP set point [m].")
+      .def(py::init([](py::handle phi0) {
+             SetPoint s;
+             if (!phi0.is_none()) s.phi0 = to_vec3(phi0, "phi0");
+             s.validate();
+             return s;
+           }),
+           py::arg("phi0") = py::none())
+      .def_readonly("phi0", &SetPoint::phi0)
+      .def("at", &SetPoint::at, py::arg("t"), "The Reference at time t [s].")
+      .def("__repr__", &SetPoint::repr)
+      .def(py::pickle([](const SetPoint& s) { return py::make_tuple(s.phi0); },
+                      [](const py::tuple& t) {
+                        SetPoint s;
+                        s.phi0 = t[0].cast<Vec3>();
+                        return s;
+                      }));
+  const Lissajous d;
+  py::class_<Lissajous>(m, "Lissajous",
+                        "Eqs. (35)-(37): phi = (x0 + r_d cos(a w t + delta), y0 + r_d cos(b w t), z), w = 2 pi / period.\n"
+                        "Defaults: the paper's r_d = 0.1 m, a = 2, b = 3, period = 1 s, z = 0.3 m, and delta = pi/2\n"
+                        "(not given in the paper; the authors' code's value).")
+      .def(py::init([](double r_d, double a, double b, double period, double delta, double x0, double y0, double z) {
+             Lissajous l;
+             l.r_d = r_d;
+             l.a = a;
+             l.b = b;
+             l.period = period;
+             l.delta = delta;
+             l.x0 = x0;
+             l.y0 = y0;
+             l.z = z;
+             l.validate();
+             return l;
+           }),
+           py::kw_only(), py::arg("r_d") = d.r_d, py::arg("a") = d.a, py::arg("b") = d.b, py::arg("period") = d.period,
+           py::arg("delta") = d.delta, py::arg("x0") = d.x0, py::arg("y0") = d.y0, py::arg("z") = d.z,
+           "r_d [m] >= 0, a, b [-], period [s] > 0, delta [rad], x0, y0, z [m].")
+      .def_readonly("r_d", &Lissajous::r_d)
+      .def_readonly("a", &Lissajous::a)
+      .def_readonly("b", &Lissajous::b)
+      .def_readonly("period", &Lissajous::period)
+      .def_readonly("delta", &Lissajous::delta)
+      .def_readonly("x0", &Lissajous::x0)
+      .def_readonly("y0", &Lissajous::y0)
+      .def_readonly("z", &Lissajous::z)
+      .def("at", &Lissajous::at, py::arg("t"), "The Reference (phi, phi_dot, phi_ddot) at time t [s].")
+      .def("__repr__", &Lissajous::repr)
+      .def(py::pickle(
+          [](const Lissajous& l) { return py::make_tuple(l.r_d, l.a, l.b, l.period, l.delta, l.x0, l.y0, l.z); },
+          [](const py::tuple& t) {
+            Lissajous l;
+            l.r_d = t[0].cast<double>();
+            l.a = t[1].cast<double>();
+            l.b = t[2].cast<double>();
+            l.period = t[3].cast<double>();
+            l.delta = t[4].cast<double>();
+            l.x0 = t[5].cast<double>();
+            l.y0 = t[6].cast<double>();
+            l.z = t[7].cast<double>();
+            l.validate();
+            return l;
+          }));
+  py::class_<SampledReference>(m, "SampledReference",
+                               "A reference from samples (t_i, phi_i), interpolated by the not-a-knot cubic spline\n"
+                               "(as scipy.interpolate.CubicSpline): phi, phi_dot, phi_ddot continuous. Outside [t_0, t_n-1]\n"
+                               "it holds the end sample with zero derivatives.")
+      .def(py::init([](py::handle t, py::handle phi) { return SampledReference(to_vector(t, "t"), to_vec3_rows(phi, "phi")); }),
+           py::arg("t"), py::arg("phi"), "t: (n,) strictly increasing [s], n >= 2; phi: (n, 3) [m].")
+      .def_property_readonly("t", [](const SampledReference& s) { return vector_of(s.times()); })
+      .def_property_readonly("phi", [](const SampledReference& s) {
+        return stack(s.samples(), {3}, [](const Vec3& v, double* o) { copy_row_major<3, 1>(v, o); });
+      })
+      .def("at", &SampledReference::at, py::arg("t"), "The Reference at time t [s].")
+      .def("__repr__", &SampledReference::repr);
+}
+
+ReferenceTrajectory to_reference(py::handle obj) {
+  if (obj.is_none()) return SetPoint();
+  if (py::isinstance<SetPoint>(obj)) return obj.cast<SetPoint>();
+  if (py::isinstance<Lissajous>(obj)) return obj.cast<Lissajous>();
+  if (py::isinstance<SampledReference>(obj)) return obj.cast<SampledReference>();
+  throw py::type_error("reference must be a SetPoint, Lissajous or SampledReference, got an object of type " +
+                       std::string(py::str(py::type::handle_of(obj).attr("__name__"))));
+}
+
+py::object reference_object(const ReferenceTrajectory& r) {
+  return std::visit([](const auto& v) { return py::cast(v); }, r);
+}
+
+void bind_simulation(py::module_& m) {
+  const SimulationOptions d;
+  py::class_<SimulationOptions>(m, "SimulationOptions",
+                                "Options of a closed-loop simulation (SI units; immutable, use replace()).")
+      .def(py::init([](double t_final, double output_dt, py::handle output_times, const std::string& method,
+                       double rtol, double atol, double atol_b_hat, long max_steps, double max_step,
+                       const std::string& mode, double sample_rate, double divergence_limit) {
+             SimulationOptions o;
+             o.t_final = t_final;
+             o.output_dt = output_dt;
+             if (!output_times.is_none()) o.output_times = to_vector(output_times, "output_times");
+             o.method = parse_enum<Method>(method, "method", {{"adams", Method::Adams}, {"bdf", Method::Bdf}});
+             o.rtol = rtol;
+             o.atol = atol;
+             o.atol_b_hat = atol_b_hat;
+             o.max_steps = max_steps;
+             o.max_step = max_step;
+             o.mode = parse_enum<ControlMode>(mode, "mode",
+                                              {{"continuous", ControlMode::Continuous}, {"sampled", ControlMode::Sampled}});
+             o.sample_rate = sample_rate;
+             o.divergence_limit = divergence_limit;
+             o.validate();
+             return o;
+           }),
+           py::kw_only(), py::arg("t_final") = d.t_final, py::arg("output_dt") = d.output_dt,
+           py::arg("output_times") = py::none(), py::arg("method") = "adams", py::arg("rtol") = d.rtol,
+           py::arg("atol") = d.atol, py::arg("atol_b_hat") = d.atol_b_hat, py::arg("max_steps") = d.max_steps,
+           py::arg("max_step") = d.max_step, py::arg("mode") = "continuous", py::arg("sample_rate") = d.sample_rate,
+           py::arg("divergence_limit") = d.divergence_limit,
+           "t_final [s] > 0; output_dt [s] > 0 (used when output_times is None); output_times: increasing,\n"
+           "in [0, t_final]; method 'adams' (non-stiff, fixed-point) or 'bdf' (Newton, dense); rtol > 0;\n"
+           "atol > 0 on r [m], q, v [m/s], omega [rad/s]; atol_b_hat > 0 [N s/m]; max_steps > 0 between\n"
+           "outputs; max_step [s] >= 0 (0: none); mode 'continuous' or 'sampled' (zero-order hold at\n"
+           "sample_rate [Hz], CVODE re-initialised each sample); divergence_limit on |r|, |v|, |omega|.")
+      .def_readonly("t_final", &SimulationOptions::t_final)
+      .def_readonly("output_dt", &SimulationOptions::output_dt)
+      .def_property_readonly("output_times",
+                             [](const SimulationOptions& o) -> py::object {
+                               if (o.output_times.empty()) return py::none();
+                               return vector_of(o.output_times);
+                             })
+      .def_property_readonly("method", [](const SimulationOptions& o) { return method_name(o.method); })
+      .def_readonly("rtol", &SimulationOptions::rtol)
+      .def_readonly("atol", &SimulationOptions::atol)
+      .def_readonly("atol_b_hat", &SimulationOptions::atol_b_hat)
+      .def_readonly("max_steps", &SimulationOptions::max_steps)
+      .def_readonly("max_step", &SimulationOptions::max_step)
+      .def_property_readonly("mode", [](const SimulationOptions& o) { return mode_name(o.mode); })
+      .def_readonly("sample_rate", &SimulationOptions::sample_rate)
+      .def_readonly("divergence_limit", &SimulationOptions::divergence_limit)
+      .def("resolved_output_times", [](const SimulationOptions& o) { return vector_of(o.resolved_output_times()); })
+      .def("replace",
+           [](py::object self, const py::kwargs& kw) {
+             return replace_fields(self, kw,
+                                   {"t_final", "output_dt", "output_times", "method", "rtol", "atol", "atol_b_hat",
+                                    "max_steps", "max_step", "mode", "sample_rate", "divergence_limit"});
+           },
+           "A copy with the given fields changed (validated).")
+      .def("__repr__", &options_repr)
+      .def(py::pickle(
+          [](py::object self) {
+            py::dict kw;
+            for (const char* f : {"t_final", "output_dt", "output_times", "method", "rtol", "atol", "atol_b_hat",
+                                  "max_steps", "max_step", "mode", "sample_rate", "divergence_limit"})
+              kw[f] = self.attr(f);
+            return kw;
+          },
+          [](const py::dict& kw) {
+            return py::module_::import("vcpflight._core").attr("SimulationOptions")(**kw).cast<SimulationOptions>();
+          }));
+
+  py::class_<SimulationResult>(m, "SimulationResult",
+                               "A simulated trajectory (one row per output time) and how the run ended.\n"
+                               "On failure the arrays hold every output reached and, last, the state where CVODE stopped.")
+      .def_property_readonly("t", [](const SimulationResult& r) { return vector_of(r.t); }, "(n,) [s]")
+      .def_property_readonly("r", [](const SimulationResult& r) {
+        return stack(r.x, {3}, [](const State& x, double* o) { copy_row_major<3, 1>(x.r, o); });
+      }, "(n, 3) CoM position [m]")
+      .def_property_readonly("R", [](const SimulationResult& r) {
+        return stack(r.x, {3, 3}, [](const State& x, double* o) { copy_row_major<3, 3>(x.R, o); });
+      }, "(n, 3, 3) attitude (exact rotations)")
+      .def_property_readonly("v", [](const SimulationResult& r) {
+        return stack(r.x, {3}, [](const State& x, double* o) { copy_row_major<3, 1>(x.v, o); });
+      }, "(n, 3) CoM velocity [m/s]")
+      .def_property_readonly("omega", [](const SimulationResult& r) {
+        return stack(r.x, {3}, [](const State& x, double* o) { copy_row_major<3, 1>(x.omega, o); });
+      }, "(n, 3) body angular velocity [rad/s]")
+      .def_property_readonly("b_hat", [](const SimulationResult& r) { return vector_of(r.b_hat); }, "(n,) [N s/m]")
+      .def_property_readonly("u", [](const SimulationResult& r) {
+        return stack(r.u, {4}, [](const Input& u, double* o) { copy_row_major<4, 1>(u, o); });
+      }, "(n, 4) input (T [m/s^2], tau [N m])")
+      .def_property_readonly("phi", [](const SimulationResult& r) {
+        return stack(r.ref, {3}, [](const Reference& x, double* o) { copy_row_major<3, 1>(x.phi, o); });
+      }, "(n, 3) reference [m]")
+      .def_property_readonly("phi_dot", [](const SimulationResult& r) {
+        return stack(r.ref, {3}, [](const Reference& x, double* o) { copy_row_major<3, 1>(x.phi_dot, o); });
+      }, "(n, 3) [m/s]")
+      .def_property_readonly("phi_ddot", [](const SimulationResult& r) {
+        return stack(r.ref, {3}, [](const Reference& x, double* o) { copy_row_major<3, 1>(x.phi_ddot, o); });
+      }, "(n, 3) [m/s^2]")
+      .def_property_readonly("xi", [](const SimulationResult& r) {
+        return stack(r.xi, {6}, [](const Vec6& x, double* o) { copy_row_major<6, 1>(x, o); });
+      }, "(n, 6) VCP error (eta1 - phi, eta2 - phi_dot)")
+      .def_property_readonly("V", [](const SimulationResult& r) { return vector_of(r.V); }, "(n,) Lyapunov function (23)")
+      .def_property_readonly("quaternion_norm", [](const SimulationResult& r) { return vector_of(r.quaternion_norm); },
+                             "(n,) norm of the integrated quaternion before normalisation")
+      .def_readonly("success", &SimulationResult::success)
+      .def_readonly("message", &SimulationResult::message)
+      .def_readonly("flag_name", &SimulationResult::flag_name)
+      .def_readonly("flag", &SimulationResult::flag)
+      .def_readonly("t_end", &SimulationResult::t_end)
+      .def_property_readonly("stats", [](const SimulationResult& r) {
+        py::dict s;
+        s["steps"] = r.stats.steps;
+        s["rhs_evaluations"] = r.stats.rhs_evaluations;
+        s["error_test_failures"] = r.stats.error_test_failures;
+        s["nonlinear_iterations"] = r.stats.nonlinear_iterations;
+        s["nonlinear_convergence_failures"] = r.stats.nonlinear_convergence_failures;
+        s["jacobian_evaluations"] = r.stats.jacobian_evaluations;
+        s["reinitialisations"] = r.stats.reinitialisations;
+        s["projection_events"] = r.stats.projection_events;
+        s["last_step"] = r.stats.last_step;
+        s["wall_time"] = r.stats.wall_time;
+        return s;
+      }, "CVODE's counters and the wall time [s]")
+      .def("__len__", [](const SimulationResult& r) { return r.t.size(); })
+      .def("__repr__", [](const SimulationResult& r) {
+        return "SimulationResult(n=" + std::to_string(r.t.size()) + ", t_end=" + format_double(r.t_end) +
+               ", success=" + (r.success ? "True" : "False") + (r.success ? "" : ", message='" + r.message + "'") +
+               ", steps=" + std::to_string(r.stats.steps) + ")";
+      });
+
+  py::class_<Simulator>(m, "Simulator",
+                        "Closed-loop simulation with SUNDIALS CVODE of the plant (1)-(6) (true parameters) and a VCP\n"
+                        "controller following a reference. The attitude is integrated as a unit quaternion.")
+      .def(py::init([](const VehicleParams& plant, const VcpController& controller, const std::string& kind,
+                       py::handle reference, const SimulationOptions* options) {
+             return Simulator(plant, controller,
+                              parse_enum<ControllerKind>(kind, "kind",
+                                                         {{"pfl", ControllerKind::Pfl}, {"adaptive", ControllerKind::Adaptive}}),
+                              to_reference(reference), options ? *options : SimulationOptions());
+           }),
+           py::arg("plant"), py::arg("controller"), py::arg("kind") = "adaptive", py::arg("reference") = py::none(),
+           py::arg("options") = nullptr,
+           "plant: the true vehicle; controller: a VcpController (its params are its model of the vehicle);\n"
+           "kind: 'adaptive' (Eqs. (30)/(33) with (31)) or 'pfl' (Eq. (15)/(33) with the model's b_w);\n"
+           "reference: SetPoint (default: the origin), Lissajous or SampledReference; options: SimulationOptions.")
+      .def("run",
+           [](const Simulator& s, const State& x0, std::optional<double> b_hat0) {
+             const double b = b_hat0 ? *b_hat0 : s.controller().gains().b_lower;
+             py::gil_scoped_release release;
+             return s.run(x0, b);
+           },
+           py::arg("x0"), py::arg("b_hat0") = py::none(),
+           "Simulate from x0 with the initial estimate b_hat0 [N s/m] (default: the lower end of I_b;\n"
+           "ignored by 'pfl'). Integrator failures are reported in the result, never raised. The GIL is\n"
+           "released while it runs.")
+      .def("rhs",
+           [](const Simulator& s, double t, py::handle y) {
+             const Simulator::Vector yy = to_fixed<Simulator::kDim, 1>(y, "y");
+             require_finite(yy, "y");
+             return Simulator::Vector(s.rhs(t, yy));
+           },
+           py::arg("t"), py::arg("y"),
+           "The closed-loop right-hand side dy/dt of continuous mode, y = (r, q, v, omega, b_hat) (14,).")
+      .def("control",
+           [](const Simulator& s, double t, const State& x, double b_hat) {
+             x.validate("x");
+             require_positive(b_hat, "b_hat");
+             return s.control(t, x, b_hat);
+           },
+           py::arg("t"), py::arg("x"), py::arg("b_hat"), "The control law as the simulator applies it.")
+      .def_static("pack", [](const State& x, double b_hat) { return Simulator::Vector(Simulator::pack(x, b_hat)); },
+                  py::arg("x"), py::arg("b_hat"), "y = (r, q, v, omega, b_hat) of a state (q = (w, x, y, z), w >= 0).")
+      .def_static("unpack",
+                  [](py::handle y) {
+                    const Simulator::Vector yy = to_fixed<Simulator::kDim, 1>(y, "y");
+                    require_finite(yy, "y");
+                    double b = 0.0;
+                    const State x = Simulator::unpack(yy, &b);
+                    return py::make_tuple(x, b);
+                  },
+                  py::arg("y"), "(State, b_hat) of y (R from the normalised quaternion).")
+      .def_property_readonly("plant", &Simulator::plant)
+      .def_property_readonly("controller", &Simulator::controller)
+      .def_property_readonly("kind", [](const Simulator& s) { return kind_name(s.kind()); })
+      .def_property_readonly("reference", [](const Simulator& s) { return reference_object(s.reference()); })
+      .def_property_readonly("options", &Simulator::options)
+      .def("__repr__", [](const Simulator& s) {
+        return "Simulator(kind='" + std::string(kind_name(s.kind())) + "', reference=" + repr(s.reference()) +
+               ", options=" + options_repr(s.options()) + ")";
+      });
+
+  py::class_<PaperScenario>(m, "PaperScenario",
+                            "The paper's section 7.2 scenario: RoboBee, the paper's gains with k_c, the Lissajous\n"
+                            "reference (35)-(37), r(0) = (0, 0, 0.05), R(0) = rotation of pi/4 about x, 10 s.")
+      .def_static("make", &PaperScenario::make, py::arg("k_c") = 0.0)
+      .def_readonly("plant", &PaperScenario::plant)
+      .def_readonly("gains", &PaperScenario::gains)
+      .def_readonly("reference", &PaperScenario::reference)
+      .def_readonly("options", &PaperScenario::options)
+      .def_readonly("x0", &PaperScenario::x0)
+      .def_readonly("b_hat0", &PaperScenario::b_hat0)
+      .def("simulator", &PaperScenario::simulator)
+      .def("run", &PaperScenario::run, py::call_guard<py::gil_scoped_release>());
+}
+
+}  // namespace
+
+void bind_sim(py::module_& m) {
+  bind_references(m);
+  bind_simulation(m);
+}
+
+}  // namespace vcpflight::bindings

@@ -1,0 +1,250 @@
+"""The paper's section 7.2 experiment: VCP tracking of a Lissajous curve, Fig. 2.
+
+:func:`run_lissajous` simulates the scenario for each k_c (the paper: 0 and 3) and returns
+one :class:`~vcpflight.results.Trajectory` per k_c; :func:`summarize` computes the numbers a
+reader needs to judge a run; :func:`write_lissajous_outputs` writes the figures, the summary
+table (JSON and CSV) and the trajectories (``.npz``) to a folder.
+
+Every parameter of the scenario is a field of :class:`LissajousConfig`; the defaults are the
+paper's (SI units; NOTES section 4 for what the paper leaves open: delta = pi/2,
+b_hat(0) = the lower end of I_b).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .._core import (
+    Gains,
+    Lissajous,
+    SimulationOptions,
+    Simulator,
+    State,
+    VcpController,
+    VehicleParams,
+    axis_angle,
+)
+from ..results import Trajectory
+
+__all__ = ["LissajousConfig", "run_lissajous", "summarize", "write_lissajous_outputs"]
+
+PLANTS = {"robobee": VehicleParams.robobee, "fuller2014": VehicleParams.fuller2014}
+
+
+@dataclass
+class LissajousConfig:
+    """Every parameter of the Lissajous experiment (SI units; defaults: the paper's section 7.2)."""
+
+    k_c_values: Sequence[float] = (0.0, 3.0)  #: eigenvalue shifts k_c [1/s], one run each
+    controller: str = "adaptive"  #: "adaptive" ((33) with (31)) or "pfl" ((33) with b_w known)
+    plant: str = "robobee"  #: "robobee" or "fuller2014" (VehicleParams presets)
+    # reference (35)-(37)
+    r_d: float = 0.1  #: amplitude [m]
+    a: float = 2.0  #: x frequency multiple [-]
+    b: float = 3.0  #: y frequency multiple [-]
+    period: float = 1.0  #: T_period [s]
+    delta: float = math.pi / 2  #: x phase [rad] (not in the paper; the authors' code's value)
+    z: float = 0.3  #: height [m]
+    # gains
+    alpha: float = 3.0  #: VCP gain [-]
+    Gamma: float = 0.3e-12  #: adaptation gain [kg^2] (0.3 in mg-m-s)
+    k_w: float = 0.45e-9  #: yaw damping [N m s]
+    b_lower_factor: float = 0.4  #: I_b lower end as a multiple of the plant's b_w
+    b_upper_factor: float = 4.0  #: I_b upper end as a multiple of the plant's b_w
+    b_hat0: float | None = None  #: initial estimate [N s/m]; None: the lower end of I_b
+    # initial state
+    r0: Sequence[float] = (0.0, 0.0, 0.05)  #: initial CoM position [m]
+    tilt0_deg: float = 45.0  #: initial rotation angle [deg] ...
+    tilt0_axis: Sequence[float] = (1.0, 0.0, 0.0)  #: ... about this axis
+    # integration
+    t_final: float = 10.0  #: [s]
+    output_dt: float = 1e-3  #: output spacing [s]
+    rtol: float = 1e-8
+    atol: float = 1e-10
+    method: str = "adams"  #: "adams" or "bdf"
+    mode: str = "continuous"  #: "continuous" or "sampled"
+    sample_rate: float = 1e4  #: controller rate in sampled mode [Hz]
+    glyph_time: float = 0.5  #: Fig. 2(a): body glyphs drawn over [0, glyph_time] s
+    extra: dict[str, Any] = field(default_factory=dict)  #: free-form notes saved with the results
+
+    def plant_params(self) -> VehicleParams:
+        if self.plant not in PLANTS:
+            raise ValueError(f"plant must be one of {sorted(PLANTS)}, got {self.plant!r}")
+        return PLANTS[self.plant]()
+
+    def gains(self, k_c: float) -> Gains:
+        b_w = self.plant_params().b_w
+        return Gains(
+            alpha=self.alpha,
+            k_c=k_c,
+            k_w=self.k_w,
+            Gamma=self.Gamma,
+            b_lower=self.b_lower_factor * b_w,
+            b_upper=self.b_upper_factor * b_w,
+        )
+
+    def reference(self) -> Lissajous:
+        return Lissajous(r_d=self.r_d, a=self.a, b=self.b, period=self.period, delta=self.delta, z=self.z)
+
+    def options(self) -> SimulationOptions:
+        return SimulationOptions(
+            t_final=self.t_final,
+            output_dt=self.output_dt,
+            rtol=self.rtol,
+            atol=self.atol,
+            method=self.method,
+            mode=self.mode,
+            sample_rate=self.sample_rate,
+        )
+
+    def initial_state(self) -> State:
+        return State(r=self.r0, R=axis_angle(self.tilt0_axis, math.radians(self.tilt0_deg)))
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["k_c_values"] = list(self.k_c_values)
+        d["r0"] = list(self.r0)
+        d["tilt0_axis"] = list(self.tilt0_axis)
+        return d
+
+
+def run_lissajous(config: LissajousConfig | None = None) -> dict[float, Trajectory]:
+    """Simulate the scenario for each k_c of ``config``; returns {k_c: Trajectory}.
+
+    A run that fails (integrator failure, divergence) is returned like the others, with
+    ``success`` False and what it computed up to the failure.
+    """
+    config = config or LissajousConfig()
+    plant = config.plant_params()
+    out: dict[float, Trajectory] = {}
+    for k_c in config.k_c_values:
+        gains = config.gains(float(k_c))
+        controller = VcpController(plant, gains)
+        sim = Simulator(plant, controller, config.controller, config.reference(), config.options())
+        b_hat0 = gains.b_lower if config.b_hat0 is None else config.b_hat0
+        res = sim.run(config.initial_state(), b_hat0)
+        meta = {
+            "k_c": float(k_c),
+            "alpha": config.alpha,
+            "controller": config.controller,
+            "k_p": controller.k_p,
+            "k_p_bound": controller.k_p_bound,
+            "b_w_true": plant.b_w,
+            "I_b": list(gains.I_b),
+            "b_hat0": b_hat0,
+            "plant": repr(plant),
+            "gains": repr(gains),
+            "reference": repr(config.reference()),
+            "options": repr(config.options()),
+        }
+        out[float(k_c)] = Trajectory.from_result(res, meta)
+    return out
+
+
+def _window_max(traj: Trajectory, values: np.ndarray, start: float) -> float:
+    sel = traj.t >= start
+    return float(np.max(values[sel])) if np.any(sel) else float("nan")
+
+
+def summarize(traj: Trajectory) -> dict[str, Any]:
+    """The numbers a reader needs to judge one run (SI units unless the key says otherwise).
+
+    ``ultimate_tracking_error_m`` is the largest |xi1| over the last 2 s of the run (the last
+    20% for runs shorter than 10 s); ``settling_time_1mm_s`` is the first time after which
+    |xi1| stays below 1 mm (NaN if it never does); the relative errors of b_hat are against
+    the plant's b_w.
+    """
+    e = traj.tracking_error
+    t_f = float(traj.t[-1])
+    window = 2.0 if t_f >= 10.0 else 0.2 * t_f
+    b_true = traj.meta.get("b_w_true", float("nan"))
+
+    def b_rel(at: float) -> float:
+        if at > t_f:
+            return float("nan")
+        return float(abs(traj.at(at, "b_hat") - b_true) / b_true)
+
+    above = np.nonzero(e >= 1e-3)[0]
+    if len(above) == 0:
+        settle = 0.0
+    elif above[-1] + 1 < len(e):
+        settle = float(traj.t[above[-1] + 1])
+    else:
+        settle = float("nan")
+    tau = np.abs(traj.u[:, 1:])
+    return {
+        "k_c": traj.meta.get("k_c", float("nan")),
+        "success": traj.success,
+        "message": traj.message,
+        "t_end_s": traj.t_end,
+        "final_tracking_error_m": float(e[-1]),
+        "ultimate_tracking_error_m": _window_max(traj, e, t_f - window),
+        "settling_time_1mm_s": settle,
+        "b_hat_final": float(traj.b_hat[-1]),
+        "b_hat_rel_error_0p5s": b_rel(0.5),
+        "b_hat_rel_error_2s": b_rel(2.0),
+        "b_hat_rel_error_final": float(abs(traj.b_hat[-1] - b_true) / b_true),
+        "max_tilt_deg": float(np.degrees(np.max(traj.tilt))),
+        "peak_thrust_m_s2": float(np.max(traj.u[:, 0])),
+        "min_thrust_m_s2": float(np.min(traj.u[:, 0])),
+        "peak_tau1_Nm": float(np.max(tau[:, 0])),
+        "peak_tau2_Nm": float(np.max(tau[:, 1])),
+        "peak_tau3_Nm": float(np.max(tau[:, 2])),
+        "max_omega_rad_s": float(np.max(np.linalg.norm(traj.omega, axis=1))),
+        "steps": int(traj.stats.get("steps", 0)),
+        "rhs_evaluations": int(traj.stats.get("rhs_evaluations", 0)),
+        "wall_time_s": float(traj.stats.get("wall_time", float("nan"))),
+    }
+
+
+def format_summary(rows: Sequence[dict[str, Any]]) -> str:
+    """A fixed-width text table of summaries (one column per run)."""
+    keys = [k for k in rows[0] if k != "message"]
+    width = max(len(k) for k in keys)
+    lines = ["".ljust(width) + "".join(f"{'k_c = ' + format(r['k_c'], 'g'):>16}" for r in rows)]
+    for k in keys[1:]:
+        cells = []
+        for r in rows:
+            v = r[k]
+            cells.append(f"{v:>16.4g}" if isinstance(v, float) else f"{v!s:>16}")
+        lines.append(k.ljust(width) + "".join(cells))
+    for r in rows:
+        if r["message"]:
+            lines.append(f"k_c = {r['k_c']:g}: {r['message']}")
+    return "\n".join(lines)
+
+
+def write_lissajous_outputs(
+    results: dict[float, Trajectory], config: LissajousConfig, out_dir: str | Path, plots: bool = True
+) -> dict[str, Path]:
+    """Write summary.json, summary.csv, config.json, one trajectory_kc<k>.npz per run and,
+    if ``plots``, the figures (PNG and PDF) to ``out_dir``; returns {name: path}."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = [summarize(t) for t in results.values()]
+    paths: dict[str, Path] = {}
+    paths["summary.json"] = out / "summary.json"
+    paths["summary.json"].write_text(json.dumps(rows, indent=2))
+    paths["summary.csv"] = out / "summary.csv"
+    with paths["summary.csv"].open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    paths["config.json"] = out / "config.json"
+    paths["config.json"].write_text(json.dumps(config.to_dict(), indent=2))
+    for k_c, traj in results.items():
+        name = f"trajectory_kc{k_c:g}.npz"
+        paths[name] = traj.save_npz(out / name)
+    if plots:
+        from .. import plots as P
+
+        paths.update(P.lissajous_figures(results, out, glyph_time=config.glyph_time))
+    return paths

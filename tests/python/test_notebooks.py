@@ -1,0 +1,23 @@
+"""The notebooks run headless, top to bottom, without errors (with short horizons)."""
+
+import os
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+NOTEBOOKS = Path(__file__).resolve().parents[2] / "notebooks"
+
+
+@pytest.mark.parametrize("name", ["fig2_lissajous.ipynb"])
+def test_notebook_executes(name, tmp_path, monkeypatch):
+    monkeypatch.setenv("VCPFLIGHT_NOTEBOOK_T_FINAL", "1.0")
+    monkeypatch.setenv("MPLBACKEND", "module://matplotlib_inline.backend_inline")
+    nb = nbformat.read(NOTEBOOKS / name, as_version=4)
+    NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
+    images = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []))
+    assert images >= 6, f"expected the figures to be displayed, found {images} images"
+    text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []))
+    assert "k_c = 3" in text and "Traceback" not in text
+    assert os.environ["VCPFLIGHT_NOTEBOOK_T_FINAL"] == "1.0"

@@ -1,5 +1,6 @@
 #include "vcpflight/analysis.hpp"
 
+#include <cmath>
 #include <string>
 
 #include <Eigen/Eigenvalues>
@@ -165,6 +166,56 @@ Mat36 zero_dynamics_g1(const VehicleParams& p, double alpha, const Mat36& K, con
   require_rotation(R, "R");
   const double gamma = 1.0 + alpha;
   return (1.0 / (p.l * gamma)) * hat(Vec3::UnitZ()) * R.transpose() * lemma2_Y(p, K, b_w);
+}
+
+// --- equilibrium sets (21)-(22) and the distance (8) ------------------------------------------
+
+namespace {
+double set_sign(EquilibriumSet set) { return set == EquilibriumSet::upright ? 1.0 : -1.0; }
+
+// y(psi) of equilibrium_point: R_psi = Rz(psi) S, r = phi0 - s gamma l e3, v = omega = 0.
+State set_point(const VehicleParams& p, double alpha, EquilibriumSet set, double psi, const Vec3& phi0) {
+  const double s = set_sign(set);
+  const double c = std::cos(psi), n = std::sin(psi);
+  State y;
+  y.R << c, -s * n, 0.0,  //
+      n, s * c, 0.0,      //
+      0.0, 0.0, s;        // Rz(psi) diag(1, s, s)
+  y.r = phi0 - s * (1.0 + alpha) * p.l * Vec3::UnitZ();
+  return y;
+}
+}  // namespace
+
+State equilibrium_point(const VehicleParams& p, double alpha, EquilibriumSet set, double psi, const Vec3& phi0) {
+  p.validate();
+  require_positive(alpha, "alpha");
+  require_finite(psi, "psi");
+  require_finite(phi0, "phi0");
+  return set_point(p, alpha, set, psi, phi0);
+}
+
+namespace {
+SetDistance set_distance_unchecked(const VehicleParams& p, double alpha, EquilibriumSet set, const State& x,
+                                   const Vec3& phi0) {
+  const double s = set_sign(set);
+  // N = R_x S with S = diag(1, s, s); only N11 + N22 and N21 - N12 enter psi*.
+  const double a = x.R(0, 0) + s * x.R(1, 1);
+  const double b = x.R(1, 0) - s * x.R(0, 1);
+  SetDistance out;
+  out.psi = (a == 0.0 && b == 0.0) ? 0.0 : std::atan2(b, a);
+  out.nearest = set_point(p, alpha, set, out.psi, phi0);
+  out.distance = state_distance(x, out.nearest);
+  return out;
+}
+}  // namespace
+
+SetDistance equilibrium_set_distance(const VehicleParams& p, double alpha, EquilibriumSet set, const State& x,
+                                     const Vec3& phi0) {
+  p.validate();
+  require_positive(alpha, "alpha");
+  x.validate("x");
+  require_finite(phi0, "phi0");
+  return set_distance_unchecked(p, alpha, set, x, phi0);
 }
 
 }  // namespace vcpflight

@@ -5,6 +5,7 @@ add_executable(vcpflight_tests
   test_analysis.cpp
   test_controller.cpp
   test_dynamics.cpp
+  test_equilibria.cpp
   test_riccati.cpp
   test_so3.cpp
   test_validation.cpp

@@ -1,6 +1,8 @@
 #include "vcpflight/analysis.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <complex>
 #include <string>
 
 #include <Eigen/Eigenvalues>
@@ -172,6 +174,7 @@ Mat36 zero_dynamics_g1(const VehicleParams& p, double alpha, const Mat36& K, con
 
 namespace {
 double set_sign(EquilibriumSet set) { return set == EquilibriumSet::upright ? 1.0 : -1.0; }
+const char* set_name(EquilibriumSet set) { return set == EquilibriumSet::upright ? "M_up" : "M_inv"; }
 
 // y(psi) of equilibrium_point: R_psi = Rz(psi) S, r = phi0 - s gamma l e3, v = omega = 0.
 State set_point(const VehicleParams& p, double alpha, EquilibriumSet set, double psi, const Vec3& phi0) {
@@ -216,6 +219,174 @@ SetDistance equilibrium_set_distance(const VehicleParams& p, double alpha, Equil
   x.validate("x");
   require_finite(phi0, "phi0");
   return set_distance_unchecked(p, alpha, set, x, phi0);
+}
+
+// --- linearisation at the equilibrium sets (proof of Theorem 7, Eq. (29)) --------------------
+
+namespace {
+using Mat12 = Eigen::Matrix<double, 12, 12>;
+using Vec12 = Eigen::Matrix<double, 12, 1>;
+
+Linearisation with_eigenvalues(const Eigen::MatrixXd& A, Eigen::VectorXcd ev) {
+  std::sort(ev.data(), ev.data() + ev.size(), [](const std::complex<double>& l, const std::complex<double>& r) {
+    return l.real() != r.real() ? l.real() < r.real() : l.imag() < r.imag();
+  });
+  return Linearisation{A, ev};
+}
+Linearisation with_eigenvalues(const Eigen::MatrixXd& A) {
+  return with_eigenvalues(A, Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues());
+}
+
+// The exact equilibrium at which both linearisations are taken, and the drag coefficients.
+struct ClosedLoopPoint {
+  State x;         // the nearest point of M_up or M_inv to x_e
+  double s;        // e3^T R e3 = +-1
+  Reference ref;   // phi = phi0 = eta1(x_e)
+  VehicleParams plant;  // the model with the plant's b_w
+  double b_hat;
+};
+
+ClosedLoopPoint closed_loop_point(const VcpController& c, const State& x_e, std::optional<double> b_w,
+                                  std::optional<double> b_hat) {
+  x_e.validate("x_e");
+  ClosedLoopPoint e;
+  e.plant = c.params();
+  e.plant.b_w = b_w.value_or(c.params().b_w);
+  require_positive(e.plant.b_w, "b_w");
+  e.b_hat = b_hat.value_or(c.params().b_w);
+  require_positive(e.b_hat, "b_hat");
+  e.ref.phi = c.transform().eta1(x_e);
+  const double alpha = c.transform().alpha();
+  const SetDistance up = set_distance_unchecked(c.params(), alpha, EquilibriumSet::upright, x_e, e.ref.phi);
+  const SetDistance inv = set_distance_unchecked(c.params(), alpha, EquilibriumSet::inverted, x_e, e.ref.phi);
+  const bool is_up = up.distance <= inv.distance;
+  const SetDistance& nearest = is_up ? up : inv;
+  if (!(nearest.distance <= kEquilibriumTolerance))
+    throw_invalid("x_e must be a point of M_up (21) or M_inv (22) (eta2 = 0, omega = 0, R e3 = +-e3, with phi0 = "
+                  "eta1(x_e)) within the distance (8) " +
+                  format_double(kEquilibriumTolerance) + ", got distance " + format_double(nearest.distance) +
+                  " to " + set_name(is_up ? EquilibriumSet::upright : EquilibriumSet::inverted));
+  e.x = nearest.nearest;
+  e.s = is_up ? 1.0 : -1.0;
+  return e;
+}
+
+// T = d(eta1, eta2, delta_theta, omega) / d(dr, delta_theta, dv, omega) at an equilibrium (omega = 0) and its
+// inverse: d eta1 = dr - gamma R_e hat(r_w) delta_theta, d eta2 = dv - gamma R_e hat(r_w) d omega (Eq. (9)).
+void vcp_chart_jacobian(const VcpTransform& tf, const Mat3& R_e, Mat12& T, Mat12& T_inv) {
+  const Mat3 G = tf.gamma() * R_e * hat(tf.r_w());
+  const Mat3 I = Mat3::Identity();
+  T.setZero();
+  T.block<3, 3>(0, 0) = I;
+  T.block<3, 3>(0, 3) = -G;
+  T.block<3, 3>(3, 6) = I;
+  T.block<3, 3>(3, 9) = -G;
+  T.block<3, 3>(6, 3) = I;
+  T.block<3, 3>(9, 9) = I;
+  T_inv.setZero();
+  T_inv.block<3, 3>(0, 0) = I;
+  T_inv.block<3, 3>(0, 6) = G;
+  T_inv.block<3, 3>(3, 6) = I;
+  T_inv.block<3, 3>(6, 3) = I;
+  T_inv.block<3, 3>(6, 9) = G;
+  T_inv.block<3, 3>(9, 9) = I;
+}
+
+// G(z) = (r_dot, delta_theta_dot, v_dot, omega_dot) of the closed loop in the chart
+// x(z) = (r_e + dr, R_e exp(hat(delta_theta)), v_e + dv, omega_e + d omega), delta_theta_dot = vee(R^T R_dot).
+Vec12 closed_loop_chart_field(const VcpController& c, const ClosedLoopPoint& e, const Vec12& z) {
+  State x;
+  x.r = e.x.r + z.segment<3>(0);
+  x.R = e.x.R * exp_so3(z.segment<3>(3));
+  x.v = e.x.v + z.segment<3>(6);
+  x.omega = e.x.omega + z.segment<3>(9);
+  const StateDerivative d = plant_derivative(e.plant, x, c.tracking_unchecked(x, e.b_hat, e.ref).u);
+  Vec12 g;
+  g << d.r_dot, vee(x.R.transpose() * d.R_dot), d.v_dot, d.omega_dot;
+  return g;
+}
+}  // namespace
+
+Linearisation closed_loop_linearisation(const VcpController& c, const State& x_e, std::optional<double> b_w,
+                                        std::optional<double> b_hat, TangentCoordinates coordinates, double step) {
+  require_positive(step, "step");
+  const ClosedLoopPoint e = closed_loop_point(c, x_e, b_w, b_hat);
+  Mat12 A;
+  for (int j = 0; j < 12; ++j) {
+    const auto G = [&](double t) {
+      Vec12 z = Vec12::Zero();
+      z(j) = t;
+      return closed_loop_chart_field(c, e, z);
+    };
+    A.col(j) = (8.0 * (G(step) - G(-step)) - (G(2.0 * step) - G(-2.0 * step))) / (12.0 * step);
+  }
+  if (coordinates == TangentCoordinates::vcp) {
+    Mat12 T, T_inv;
+    vcp_chart_jacobian(c.transform(), e.x.R, T, T_inv);
+    A = T * A * T_inv;
+  }
+  return with_eigenvalues(A);
+}
+
+Linearisation closed_loop_linearisation_analytic(const VcpController& c, const State& x_e, std::optional<double> b_w,
+                                                 std::optional<double> b_hat, TangentCoordinates coordinates) {
+  const ClosedLoopPoint e = closed_loop_point(c, x_e, b_w, b_hat);
+  const VcpTransform& tf = c.transform();
+  const VehicleParams& p = c.params();
+  const Mat3& R = e.x.R;
+  const double bw = e.plant.b_w, gl = tf.gamma() * p.l;
+  const Mat3 C1 = tf.C1(R);
+  const Mat3 vw_omega = tf.alpha() * R * hat(tf.r_w());  // v_w = eta2 + vw_omega omega
+  const Mat3 H = hat(Vec3::UnitZ()) * R.transpose() / gl;
+  const Mat3 D = e.b_hat * H * C1 - bw * tf.inertia_inv().asDiagonal() * hat(tf.r_w()) * R.transpose();
+  const Mat3 P_xy = Vec3(1.0, 1.0, 0.0).asDiagonal();
+  Mat12 A = Mat12::Zero();
+  // xi_dot = (A_c - B_c K) xi - (b_w - b_hat) B_c C1 v_w
+  A.topLeftCorner<6, 6>() = c.A_cl();
+  A.block<3, 3>(3, 3) -= (bw - e.b_hat) * C1;
+  A.block<3, 3>(3, 9) -= (bw - e.b_hat) * C1 * vw_omega;
+  // delta_theta_dot = omega
+  A.block<3, 3>(6, 9) = Mat3::Identity();
+  // omega_dot = D v_w - H K xi - s g / (l gamma) P_xy delta_theta - (k_w / I_zz) e3 e3^T omega
+  A.block<3, 3>(9, 3) += D;
+  A.block<3, 3>(9, 9) += D * vw_omega;
+  A.block<3, 6>(9, 0) -= H * c.K();
+  A.block<3, 3>(9, 6) = -(e.s * p.g / gl) * P_xy;
+  A(11, 11) -= c.gains().k_w / p.I_zz;
+  if (coordinates == TangentCoordinates::original) {
+    Mat12 T, T_inv;
+    vcp_chart_jacobian(tf, R, T, T_inv);
+    A = T_inv * A * T;
+  }
+  return with_eigenvalues(A);
+}
+
+Linearisation linearisation_eq29(const VehicleParams& p, double alpha, double k_w, EquilibriumSet set, double b_w) {
+  check_common(p, alpha, b_w);
+  require_nonnegative(k_w, "k_w");
+  const double gamma = 1.0 + alpha;
+  const double damping = b_w * alpha / (p.m * gamma);  // corrected: the printed (29) lacks the m
+  const double stiffness = set_sign(set) * p.g / (p.l * gamma);
+  const double yaw = k_w / p.I_zz;
+  Mat6 A = Mat6::Zero();
+  A.topRightCorner<3, 3>() = Mat3::Identity();
+  A(3, 0) = A(4, 1) = -stiffness;
+  A(3, 3) = A(4, 4) = -damping;
+  A(5, 5) = -yaw;
+  // roots of lambda^2 + damping lambda + stiffness = 0, without cancellation
+  const double disc = damping * damping - 4.0 * stiffness;
+  std::complex<double> l1, l2;
+  if (disc >= 0.0) {
+    const double q = -0.5 * (damping + std::sqrt(disc));
+    l1 = q;
+    l2 = q != 0.0 ? stiffness / q : 0.0;
+  } else {
+    l1 = {-0.5 * damping, 0.5 * std::sqrt(-disc)};
+    l2 = std::conj(l1);
+  }
+  Eigen::VectorXcd ev(6);
+  ev << l1, l2, l1, l2, 0.0, -yaw;
+  return with_eigenvalues(A, ev);
 }
 
 }  // namespace vcpflight

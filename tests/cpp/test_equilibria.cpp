@@ -1,7 +1,13 @@
-// Section 5.2: the equilibrium sets M_up (21) and M_inv (22) and the distance (8) to them.
+// Section 5.2 and the proof of Theorem 7: the equilibrium sets M_up (21) and M_inv (22), the
+// distance (8) to them, and the linearisation of the closed loop at them, Eq. (29) (corrected).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <complex>
 #include <limits>
+#include <vector>
+
+#include <Eigen/Eigenvalues>
 
 #include "test_util.hpp"
 
@@ -26,6 +32,37 @@ State flip(const State& x, const Vec3& phi0) {
   return y;
 }
 
+// max over `expected` of the distance to the nearest not yet used entry of `computed`
+double eigenvalue_mismatch(const Eigen::VectorXcd& expected, const Eigen::VectorXcd& computed) {
+  EXPECT_EQ(expected.size(), computed.size());
+  std::vector<bool> used(computed.size(), false);
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < expected.size(); ++i) {
+    Eigen::Index best = -1;
+    for (Eigen::Index j = 0; j < computed.size(); ++j)
+      if (!used[j] && (best < 0 || std::abs(computed(j) - expected(i)) < std::abs(computed(best) - expected(i))))
+        best = j;
+    used[best] = true;
+    worst = std::max(worst, std::abs(computed(best) - expected(i)));
+  }
+  return worst;
+}
+
+Eigen::VectorXcd eig(const Eigen::MatrixXd& A) { return Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues(); }
+
+// roots of lambda^2 + c lambda + k = 0 (real or a complex pair), by the textbook formula
+std::pair<std::complex<double>, std::complex<double>> quadratic_roots(double c, double k) {
+  const std::complex<double> d = std::sqrt(std::complex<double>(c * c - 4.0 * k));
+  return {(-c + d) / 2.0, (-c - d) / 2.0};
+}
+
+int count(const Eigen::VectorXcd& ev, bool (*pred)(std::complex<double>)) {
+  return static_cast<int>(std::count_if(ev.data(), ev.data() + ev.size(), pred));
+}
+constexpr double kZero = 1e-6;  // |lambda| below this counts as a zero eigenvalue [1/s]
+bool positive(std::complex<double> l) { return l.real() > kZero; }
+bool negative(std::complex<double> l) { return l.real() < -kZero; }
+bool zero(std::complex<double> l) { return std::abs(l) <= kZero; }
 }  // namespace
 
 TEST(Equilibria, Eq21And22PointsLieInTheSetsAndHaveDistanceZeroForAnyYaw) {
@@ -173,4 +210,207 @@ TEST(Equilibria, RejectsBadArguments) {
   } catch (const InvalidArgument& e) {
     EXPECT_NE(std::string(e.what()).find("phi0 must be finite"), std::string::npos) << e.what();
   }
+}
+
+// --- linearisation -----------------------------------------------------------------------------
+
+TEST(Linearisation, Eq29CorrectedMatchesTheNumericalLinearisationAtMinv) {
+  // The numerical Jacobian of the real closed loop (plant (1)-(4) under (15)) at a point of M_inv, in
+  // (eta, delta_theta, omega): block lower triangular (16), the eta block A_c - B_c K, the attitude
+  // block (29) corrected, i.e. x_ddot = -(b_w alpha / (m gamma)) x_dot + g / (l gamma) x on x1, x2 and
+  // x_ddot_3 = -(k_w / I_zz) x_dot_3. Eigenvalues: those of A_c - B_c K, each root of
+  // lambda^2 + (b_w alpha / (m gamma)) lambda - g / (l gamma) = 0 twice (two positive, two negative),
+  // 0 (the yaw along M_inv) and -k_w / I_zz.
+  const double c = kParams.b_w * kAlpha / (kParams.m * kGamma), k = kParams.g / (kParams.l * kGamma);
+  const auto [lp, lm] = quadratic_roots(c, -k);
+  for (double kc : {0.0, 3.0}) {
+    const VcpController ctl(kParams, Gains::paper(kc));
+    const double yaw = ctl.gains().k_w / kParams.I_zz;
+    for (double psi : {0.0, 0.7, -2.9}) {
+      const State xe = equilibrium_point(kParams, kAlpha, EquilibriumSet::inverted, psi);
+      const Linearisation lin = closed_loop_linearisation(ctl, xe);
+      const double scale = lin.A.norm();
+      EXPECT_LT(rel_err(lin.A.topLeftCorner(6, 6), ctl.A_cl()), 1e-10);
+      EXPECT_LT(lin.A.topRightCorner(6, 6).norm(), 1e-11 * scale);  // eta_dot does not see (R, omega): (16)
+      const Eigen::MatrixXd att = lin.A.bottomRightCorner(6, 6);
+      const Linearisation eq29 = linearisation_eq29(kParams, kAlpha, ctl.gains().k_w, EquilibriumSet::inverted,
+                                                    kParams.b_w);
+      EXPECT_LT((att - eq29.A).norm(), 1e-10 * scale) << "kc " << kc << " psi " << psi << "\n" << att;
+      Eigen::VectorXcd roots(6);
+      roots << lp, lp, lm, lm, 0.0, -yaw;
+      EXPECT_LT(eigenvalue_mismatch(roots, eig(att)), 1e-9);
+      EXPECT_LT(eigenvalue_mismatch(roots, eq29.eigenvalues), 1e-12);
+      EXPECT_EQ(count(eig(att), positive), 2);
+      EXPECT_EQ(count(eig(att), negative), 3);
+      EXPECT_EQ(count(eig(att), zero), 1);
+      // all twelve: eig(A_c - B_c K), every real part < -k_c, and the six above
+      Eigen::VectorXcd all(12);
+      all << eig(ctl.A_cl()), roots;
+      EXPECT_LT(eigenvalue_mismatch(all, lin.eigenvalues), 1e-8);
+      EXPECT_LT(eig(ctl.A_cl()).real().maxCoeff(), -kc);
+      EXPECT_EQ(count(lin.eigenvalues, positive), 2);
+    }
+  }
+}
+
+TEST(Linearisation, Eq29AsPrintedDoesNotMatch) {
+  // The printed (29) has damping b_w alpha / gamma (no m) and x_ddot_3 = 0. Its roots
+  // lambda^2 + (b_w alpha / gamma) lambda - g / (l gamma) = 0 are +-16.51 1/s, 1.1 1/s away from the
+  // real closed loop's; its yaw row holds only for k_w = 0, when two eigenvalues are zero.
+  const VcpController ctl(kParams, Gains::paper(3.0));
+  const State xe = equilibrium_point(kParams, kAlpha, EquilibriumSet::inverted, 0.3);
+  const Eigen::VectorXcd ev = eig(closed_loop_linearisation(ctl, xe).A.bottomRightCorner(6, 6));
+  const double k = kParams.g / (kParams.l * kGamma);
+  const auto [pp, pm] = quadratic_roots(kParams.b_w * kAlpha / kGamma, -k);
+  Eigen::VectorXcd printed(6);
+  printed << pp, pp, pm, pm, 0.0, 0.0;
+  EXPECT_GT(eigenvalue_mismatch(printed, ev), 0.5);
+  Eigen::VectorXcd printed_damping_corrected_yaw(6);
+  printed_damping_corrected_yaw << pp, pp, pm, pm, 0.0, -ctl.gains().k_w / kParams.I_zz;
+  EXPECT_GT(eigenvalue_mismatch(printed_damping_corrected_yaw, ev), 0.5);
+  // the corrected damping with the printed yaw row: off by k_w / I_zz = 1 1/s
+  const auto [lp, lm] = quadratic_roots(kParams.b_w * kAlpha / (kParams.m * kGamma), -k);
+  Eigen::VectorXcd printed_yaw(6);
+  printed_yaw << lp, lp, lm, lm, 0.0, 0.0;
+  EXPECT_GT(eigenvalue_mismatch(printed_yaw, ev), 0.5);
+  // with k_w = 0 the printed yaw row is right: two zero eigenvalues (a 2 x 2 Jordan block, so the
+  // computed pair is only good to ~sqrt(eps ||A||), hence kZero = 1e-6)
+  Gains g = Gains::paper(3.0);
+  g.k_w = 0.0;
+  const VcpController ctl0(kParams, g);
+  const Linearisation lin0 = closed_loop_linearisation(ctl0, xe);
+  EXPECT_EQ(count(lin0.eigenvalues, zero), 2);
+  EXPECT_EQ(count(lin0.eigenvalues, positive), 2);
+  const Linearisation eq29_0 = linearisation_eq29(kParams, kAlpha, 0.0, EquilibriumSet::inverted, kParams.b_w);
+  EXPECT_EQ(count(eq29_0.eigenvalues, zero), 2);
+  EXPECT_LT((lin0.A.bottomRightCorner(6, 6) - eq29_0.A).norm(), 1e-10 * lin0.A.norm());
+}
+
+TEST(Linearisation, Eq29CounterpartAtMupIsStable) {
+  // At M_up the gravity term changes sign: lambda^2 + (b_w alpha / (m gamma)) lambda + g / (l gamma) = 0,
+  // a lightly damped pair (real part -b_w alpha / (2 m gamma) = -0.93 1/s), twice; no eigenvalue of
+  // the closed loop has a positive real part, the only one on the axis is the yaw zero.
+  const double c = kParams.b_w * kAlpha / (kParams.m * kGamma), k = kParams.g / (kParams.l * kGamma);
+  const auto [l1, l2] = quadratic_roots(c, k);
+  EXPECT_NEAR(l1.real(), -c / 2, 1e-15);
+  for (double kc : {0.0, 3.0}) {
+    const VcpController ctl(kParams, Gains::paper(kc));
+    for (double psi : {0.0, 2.0}) {
+      const Linearisation lin =
+          closed_loop_linearisation(ctl, equilibrium_point(kParams, kAlpha, EquilibriumSet::upright, psi));
+      const Linearisation eq29 =
+          linearisation_eq29(kParams, kAlpha, ctl.gains().k_w, EquilibriumSet::upright, kParams.b_w);
+      EXPECT_LT((lin.A.bottomRightCorner(6, 6) - eq29.A).norm(), 1e-10 * lin.A.norm());
+      Eigen::VectorXcd all(12);
+      all << eig(ctl.A_cl()), l1, l1, l2, l2, 0.0, -ctl.gains().k_w / kParams.I_zz;
+      EXPECT_LT(eigenvalue_mismatch(all, lin.eigenvalues), 1e-8);
+      EXPECT_LT(eigenvalue_mismatch(all.tail(6), eq29.eigenvalues), 1e-12);
+      EXPECT_EQ(count(lin.eigenvalues, positive), 0);
+      EXPECT_EQ(count(lin.eigenvalues, zero), 1);
+    }
+  }
+}
+
+TEST(Linearisation, FiniteDifferencesAgreeWithTheAnalyticJacobian) {
+  // The closed-form Jacobian (from (12)-(14) under (33) with b_hat frozen) against the central
+  // differences of the real closed loop, in both charts, at both sets, for b_hat across I_b and a
+  // plant b_w different from the model's, with set points phi0 != 0.
+  double worst = 0.0;
+  for (double kc : {0.0, 3.0}) {
+    const VcpController ctl(kParams, Gains::paper(kc));
+    const Gains& g = ctl.gains();
+    for (EquilibriumSet set : kSets) {
+      for (auto [b_w, b_hat] : {std::pair{2e-4, 2e-4}, {2e-4, g.b_lower}, {2e-4, g.b_upper}, {5e-4, 2e-4}}) {
+        const State xe = equilibrium_point(kParams, kAlpha, set, uniform(-M_PI, M_PI), uniform3(-0.5, 0.5));
+        for (TangentCoordinates tc : {TangentCoordinates::vcp, TangentCoordinates::original}) {
+          const Linearisation fd = closed_loop_linearisation(ctl, xe, b_w, b_hat, tc);
+          const Linearisation an = closed_loop_linearisation_analytic(ctl, xe, b_w, b_hat, tc);
+          const double e = rel_err(fd.A, an.A);
+          worst = std::max(worst, e);
+          EXPECT_LT(e, 1e-10) << "kc " << kc << " b_w " << b_w << " b_hat " << b_hat;
+          EXPECT_LT(eigenvalue_mismatch(an.eigenvalues, fd.eigenvalues), 1e-7);
+        }
+        // the two charts are similar: same eigenvalues
+        EXPECT_LT(eigenvalue_mismatch(closed_loop_linearisation_analytic(ctl, xe, b_w, b_hat).eigenvalues,
+                                      closed_loop_linearisation_analytic(ctl, xe, b_w, b_hat,
+                                                                         TangentCoordinates::original)
+                                          .eigenvalues),
+                  1e-7);
+      }
+    }
+  }
+  std::cout << "[ worst ] ||A_fd - A_analytic|| / ||A|| = " << worst << "\n";
+  // the step: a coarse and a fine step both still agree, to the accuracy their errors allow
+  const VcpController ctl(kParams, Gains::paper(3.0));
+  const State xe = equilibrium_point(kParams, kAlpha, EquilibriumSet::inverted, 0.4);
+  const Eigen::MatrixXd an = closed_loop_linearisation_analytic(ctl, xe).A;
+  EXPECT_LT(rel_err(closed_loop_linearisation(ctl, xe, {}, {}, TangentCoordinates::vcp, 1e-2).A, an), 1e-7);
+  EXPECT_LT(rel_err(closed_loop_linearisation(ctl, xe, {}, {}, TangentCoordinates::vcp, 1e-5).A, an), 1e-8);
+}
+
+TEST(Linearisation, AdaptiveWithFrozenEstimateCouplesEtaAndAttitude) {
+  // With b_hat != b_w the residual -(b_w - b_hat) B_c (C1 eta2 + C2 omega) of (34) makes eta_dot see
+  // omega: the eta block is no longer decoupled, and the eigenvalues move off those of (16)-(18).
+  const VcpController ctl(kParams, Gains::paper(3.0));
+  const State xe = equilibrium_point(kParams, kAlpha, EquilibriumSet::upright, 0.0);
+  const Linearisation exact = closed_loop_linearisation(ctl, xe);
+  const Linearisation low = closed_loop_linearisation(ctl, xe, kParams.b_w, ctl.gains().b_lower);
+  EXPECT_LT(exact.A.block(3, 9, 3, 3).norm(), 1e-11 * exact.A.norm());
+  EXPECT_GT(low.A.block(3, 9, 3, 3).norm(), 1e-3);
+  EXPECT_GT(eigenvalue_mismatch(exact.eigenvalues, low.eigenvalues), 1e-3);
+  // d eta2_dot / d(eta2, omega) = -K_v - (b_w - b_hat) (C1(R_e), C2(R_e)), the residual of (34)
+  const double db = kParams.b_w - ctl.gains().b_lower;
+  const Mat3 C1 = ctl.transform().C1(xe.R), C2 = ctl.transform().C2(xe.R);
+  EXPECT_LT(rel_err(Eigen::MatrixXd(low.A.block(3, 9, 3, 3)), Eigen::MatrixXd(-db * C2)), 1e-9);
+  EXPECT_LT(rel_err(Eigen::MatrixXd(low.A.block(3, 3, 3, 3)), Eigen::MatrixXd(-ctl.K().rightCols<3>() - db * C1)),
+            1e-9);
+  // A finding, not a claim of the paper: a frozen estimate at the top of I_b (4 b_w) over-cancels the
+  // drag, -(b_w - b_hat) C1 adds ~+140 1/s of feedback on the horizontal eta2, and M_up is unstable
+  // (rates ~27 1/s for k_c = 0, ~22 1/s for k_c = 3; an RK4 run of the nonlinear loop grows at the same
+  // rates). Stability with b_hat in I_b rests on the adaptation (31), as in Theorem 8.
+  for (double kc : {0.0, 3.0}) {
+    const VcpController c(kParams, Gains::paper(kc));
+    const Linearisation top = closed_loop_linearisation(c, xe, kParams.b_w, c.gains().b_upper);
+    EXPECT_GT(top.eigenvalues.real().maxCoeff(), 10.0) << "kc " << kc;
+    EXPECT_EQ(count(closed_loop_linearisation(c, xe).eigenvalues, positive), 0);
+  }
+}
+
+TEST(Linearisation, RejectsPointsOffTheSetsAndBadArguments) {
+  const VcpController ctl(kParams, Gains::paper(0.0));
+  auto message = [](auto f) {
+    try {
+      f();
+    } catch (const InvalidArgument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no exception");
+  };
+  State off = equilibrium_point(kParams, kAlpha, EquilibriumSet::upright);
+  off.R = axis_angle(Vec3::UnitX(), 1e-6);
+  EXPECT_NE(message([&] { closed_loop_linearisation(ctl, off); }).find("x_e must be a point of M_up (21) or M_inv (22)"),
+            std::string::npos);
+  off = equilibrium_point(kParams, kAlpha, EquilibriumSet::inverted);
+  off.omega.x() = 1e-3;
+  EXPECT_NE(message([&] { closed_loop_linearisation_analytic(ctl, off); }).find("got distance 0.001 to M_inv"),
+            std::string::npos);
+  // within the tolerance: linearised at the nearest point of the set
+  State near = equilibrium_point(kParams, kAlpha, EquilibriumSet::inverted);
+  near.v.z() = 1e-10;
+  EXPECT_LT(rel_err(closed_loop_linearisation_analytic(ctl, near).A,
+                    closed_loop_linearisation_analytic(ctl, equilibrium_point(kParams, kAlpha,
+                                                                              EquilibriumSet::inverted))
+                        .A),
+            1e-15);
+  const State xe = equilibrium_point(kParams, kAlpha, EquilibriumSet::upright);
+  EXPECT_NE(message([&] { closed_loop_linearisation(ctl, xe, -1e-4); }).find("b_w must be finite and > 0, got -0.0001"),
+            std::string::npos);
+  EXPECT_NE(message([&] { closed_loop_linearisation(ctl, xe, {}, 0.0); }).find("b_hat must be finite and > 0, got 0"),
+            std::string::npos);
+  EXPECT_NE(message([&] { closed_loop_linearisation(ctl, xe, {}, {}, TangentCoordinates::vcp, 0.0); })
+                .find("step must be finite and > 0"),
+            std::string::npos);
+  EXPECT_NE(message([&] { linearisation_eq29(kParams, kAlpha, -1.0, EquilibriumSet::inverted, 2e-4); })
+                .find("k_w must be finite and >= 0, got -1"),
+            std::string::npos);
 }

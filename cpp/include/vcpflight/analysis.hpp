@@ -2,8 +2,13 @@
 /// \file analysis.hpp
 /// The stability analysis of sections 5.2-5.3 as computable objects: V (23) with P_v (24),
 /// P_f (26), S (27), the Lemma 2 bound, the closed-loop attitude dynamics h, g1 of
-/// (19)-(20) with the errata of NOTES section 1, and the equilibrium sets (21)-(22) with the
-/// distance (8) to them.
+/// (19)-(20) with the errata of NOTES section 1, the equilibrium sets (21)-(22) with the
+/// distance (8) to them, and the linearisation of the closed loop at them (proof of
+/// Theorem 7, Eq. (29), corrected).
+
+#include <optional>
+
+#include <Eigen/Core>
 
 #include "vcpflight/controller.hpp"
 #include "vcpflight/dynamics.hpp"
@@ -87,5 +92,88 @@ struct SetDistance {
 /// inf_psi d_R^2 / 2, not inf_psi d_R. Throws InvalidArgument for invalid p, alpha, x or phi0.
 SetDistance equilibrium_set_distance(const VehicleParams& p, double alpha, EquilibriumSet set, const State& x,
                                      const Vec3& phi0 = Vec3::Zero());
+
+// --- linearisation at the equilibrium sets (proof of Theorem 7, Eq. (29)) --------------------
+
+/// A linear system z_dot = A z and the eigenvalues of A, sorted by real part, then imaginary part.
+struct Linearisation {
+  Eigen::MatrixXd A;
+  Eigen::VectorXcd eigenvalues;
+};
+
+/// The coordinates of a perturbation of a point x_e = (r_e, R_e, v_e, omega_e) of D. Both use the
+/// tangent space of SO(3), R = R_e exp(hat(delta_theta)), never the 9 entries of R.
+enum class TangentCoordinates {
+  /// z = (eta1 - eta1_e, eta2 - eta2_e, delta_theta, omega - omega_e): the coordinates (9) of the theory.
+  vcp,
+  /// z = (r - r_e, delta_theta, v - v_e, omega - omega_e): the original coordinates of (1)-(4).
+  original,
+};
+
+/// Tolerance on the distance (8) from the point handed to the linearisations to M_up or M_inv.
+inline constexpr double kEquilibriumTolerance = 1e-9;
+/// Default step of the finite differences in closed_loop_linearisation (in m, rad, m/s, rad/s).
+inline constexpr double kLinearisationStep = 1e-3;
+
+/// The Jacobian, at a point of M_up (21) or M_inv (22), of the real closed loop
+///   x_dot = f(x) + g(x) u(x)   (Eqs. (1)-(4) with the drag coefficient b_w)
+/// under u(x) = the tracking law (33) with the estimate b_hat held constant and the reference
+/// phi = phi0, phi_dot = phi_ddot = 0, where phi0 = eta1(x_e). With b_hat = b_w this is the PFL
+/// controller (15) (regulation to phi0 = 0 for the paper's sets); with b_hat != b_w, the adaptive
+/// controller (30) with b_hat frozen (the (31) dynamics left out).
+///
+/// b_w (the plant's drag coefficient) and b_hat (the controller's) both default to the
+/// controller model's b_w, c.params().b_w; every other plant parameter is the model's. x_e must
+/// be within kEquilibriumTolerance (distance (8), phi0 = eta1(x_e)) of M_up or M_inv; the
+/// linearisation is taken at the nearest point of the set, an exact equilibrium.
+///
+/// Method: 4th-order central differences, step h in every coordinate,
+///   A e_j = [8 (G(h e_j) - G(-h e_j)) - (G(2h e_j) - G(-2h e_j))] / (12 h),
+/// of the vector field G(z) = (r_dot, delta_theta_dot, v_dot, omega_dot) in the chart
+/// x(z) = (r_e + dr, R_e exp(hat(delta_theta)), dv, omega_e + d_omega), with r_dot, v_dot, omega_dot
+/// from plant_derivative(params, x, u(x)) and delta_theta_dot = vee(R^T R_dot) = omega. (In general
+/// delta_theta_dot = J_r(delta_theta)^-1 omega; on every stencil point delta_theta = 0 or omega = 0, where the
+/// two agree exactly.) The result in vcp coordinates is T A T^-1 with T the Jacobian of Phi_alpha (9)
+/// at x_e in these charts (exact at an equilibrium). The truncation error is O(h^4) and the rounding
+/// error O(eps |G| / h); for the RoboBee with the paper's gains the default h agrees with
+/// closed_loop_linearisation_analytic to ~3e-14 in ||.||_F relative to ||A||_F.
+///
+/// Throws InvalidArgument for an invalid x_e, a point off the sets, b_w or b_hat not finite and > 0,
+/// or step not finite and > 0.
+Linearisation closed_loop_linearisation(const VcpController& c, const State& x_e,
+                                        std::optional<double> b_w = std::nullopt,
+                                        std::optional<double> b_hat = std::nullopt,
+                                        TangentCoordinates coordinates = TangentCoordinates::vcp,
+                                        double step = kLinearisationStep);
+
+/// The same Jacobian as closed_loop_linearisation in closed form. With s = e3^T R_e e3 = +-1,
+/// xi = eta - eta_e, Delta = b_w - b_hat, C1 = C1(R_e), v_w = eta2 + alpha R_e hat(r_w) omega (the
+/// centre-of-pressure velocity, to first order), P_xy = -hat(e3)^2 = diag(1, 1, 0) and
+/// H = hat(e3) R_e^T / (l gamma):
+///   xi_dot          = (A_c - B_c K) xi - Delta B_c C1 v_w                          (12), residual (34)
+///   delta_theta_dot = omega                                                                  (13)
+///   omega_dot       = (b_hat H C1 - b_w I^-1 hat(r_w) R_e^T) v_w - H K xi
+///                     - s g / (l gamma) P_xy delta_theta - (k_w / I_zz) e3 e3^T omega          (14) with (33)
+/// (the controller's torque is I^-1 tau = H R^T w with w = -L_f^2 eta1(b_hat) - K xi, since
+/// E M^+ = gamma I^-1 hat(r_w) (M M^T)^-1 = I hat(e3) / (gamma l)). With b_hat = b_w this is the
+/// linearisation of (16)-(20): omega_dot = g1(R_e) xi - (b_w alpha / (m gamma)) P_xy omega - ...,
+/// whose (delta_theta, omega) block is linearisation_eq29. Same arguments and checks as
+/// closed_loop_linearisation.
+Linearisation closed_loop_linearisation_analytic(const VcpController& c, const State& x_e,
+                                                 std::optional<double> b_w = std::nullopt,
+                                                 std::optional<double> b_hat = std::nullopt,
+                                                 TangentCoordinates coordinates = TangentCoordinates::vcp);
+
+/// Eq. (29), corrected (NOTES section 1): the linearisation of (17)-(18) with eta = 0 at a point of
+/// M_inv (or M_up), in z = (x, x_dot) with x = delta_theta, R = R_e exp(hat(x)):
+///   x_ddot_i = -(b_w alpha / (m gamma)) x_dot_i - s g / (l gamma) x_i   (i = 1, 2),
+///   x_ddot_3 = -(k_w / I_zz) x_dot_3,
+/// s = -1 for M_inv (the printed (29)), +1 for M_up. The printed (29) has b_w alpha / gamma (the
+/// m is missing) and x_ddot_3 = 0, which holds only for k_w = 0. The eigenvalues, in closed form,
+/// are twice the roots of lambda^2 + (b_w alpha / (m gamma)) lambda + s g / (l gamma) = 0, and
+/// 0 (yaw along the set) and -k_w / I_zz: at M_inv two positive, two negative, and 0 and -k_w / I_zz
+/// (two zeros only for k_w = 0); at M_up a complex pair twice for the RoboBee (real part
+/// -b_w alpha / (2 m gamma)). Throws InvalidArgument for invalid p, alpha or b_w, or k_w < 0.
+Linearisation linearisation_eq29(const VehicleParams& p, double alpha, double k_w, EquilibriumSet set, double b_w);
 
 }  // namespace vcpflight

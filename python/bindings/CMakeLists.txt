@@ -4,6 +4,7 @@ find_package(pybind11 2.12 CONFIG REQUIRED)
 pybind11_add_module(_core MODULE
   bind_control.cpp
   bind_core.cpp
+  bind_equilibria.cpp
   convert.cpp
   module.cpp
 )

@@ -5,4 +5,5 @@
 namespace vcpflight::bindings {
 void bind_core(pybind11::module_& m);     // so3, params, dynamics, VCP coordinates
 void bind_control(pybind11::module_& m);  // Riccati, controllers, analysis
+void bind_equilibria(pybind11::module_& m);  // equilibrium sets, distance (8), linearisations
 }  // namespace vcpflight::bindings

@@ -12,4 +12,5 @@ PYBIND11_MODULE(_core, m) {
   pybind11::register_exception<vcpflight::NoStabilizingSolution>(m, "NoStabilizingSolutionError", PyExc_ValueError);
   vcpflight::bindings::bind_core(m);
   vcpflight::bindings::bind_control(m);
+  vcpflight::bindings::bind_equilibria(m);
 }

@@ -269,3 +269,60 @@ def lyapunov_V(controller: VcpController, x: State, ref: Reference | None = None
 def lyapunov_V_dot(controller: VcpController, x: State, xdot: StateDerivative, ref: Reference | None = None) -> float: ...
 def zero_dynamics_h(params: VehicleParams, alpha: float, k_w: float, R: ArrayLike, omega: ArrayLike, b_w: float) -> Array: ...
 def zero_dynamics_g1(params: VehicleParams, alpha: float, K: ArrayLike, R: ArrayLike, b_w: float) -> Array: ...
+
+# --- equilibrium sets (21)-(22), distance (8), linearisation (29) ---------------------------
+class EquilibriumSet:
+    upright: EquilibriumSet
+    inverted: EquilibriumSet
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> int: ...
+
+class TangentCoordinates:
+    vcp: TangentCoordinates
+    original: TangentCoordinates
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> int: ...
+
+class SetDistance:
+    @property
+    def distance(self) -> float: ...
+    @property
+    def nearest(self) -> State: ...
+    @property
+    def psi(self) -> float: ...
+
+class Linearisation:
+    @property
+    def A(self) -> Array: ...
+    @property
+    def eigenvalues(self) -> NDArray[np.complex128]: ...
+    def __iter__(self) -> Iterator[Array | NDArray[np.complex128]]: ...
+
+def equilibrium_point(
+    params: VehicleParams, alpha: float, set: EquilibriumSet, psi: float = 0.0, phi0: ArrayLike | None = None
+) -> State: ...
+def equilibrium_set_distance(
+    params: VehicleParams, alpha: float, set: EquilibriumSet, x: State, phi0: ArrayLike | None = None
+) -> SetDistance: ...
+def closed_loop_linearisation(
+    controller: VcpController,
+    x_e: State,
+    *,
+    b_w: float | None = None,
+    b_hat: float | None = None,
+    coordinates: TangentCoordinates = ...,
+    step: float = 1e-3,
+) -> Linearisation: ...
+def closed_loop_linearisation_analytic(
+    controller: VcpController,
+    x_e: State,
+    *,
+    b_w: float | None = None,
+    b_hat: float | None = None,
+    coordinates: TangentCoordinates = ...,
+) -> Linearisation: ...
+def linearisation_eq29(params: VehicleParams, alpha: float, k_w: float, set: EquilibriumSet, b_w: float) -> Linearisation: ...

@@ -58,10 +58,9 @@ std::string Gains::repr() const {
 }
 
 void Reference::validate(const char* name) const {
-  const std::string n(name);
-  require_finite(phi, (n + ".phi").c_str());
-  require_finite(phi_dot, (n + ".phi_dot").c_str());
-  require_finite(phi_ddot, (n + ".phi_ddot").c_str());
+  require_finite(phi, {name, ".phi"});
+  require_finite(phi_dot, {name, ".phi_dot"});
+  require_finite(phi_ddot, {name, ".phi_ddot"});
 }
 
 std::string Reference::repr() const {

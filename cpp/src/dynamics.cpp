@@ -8,11 +8,10 @@
 namespace vcpflight {
 
 void State::validate(const char* name) const {
-  const std::string n(name);
-  require_finite(r, (n + ".r").c_str());
-  require_finite(v, (n + ".v").c_str());
-  require_finite(omega, (n + ".omega").c_str());
-  require_rotation(R, (n + ".R").c_str());
+  require_finite(r, {name, ".r"});
+  require_finite(v, {name, ".v"});
+  require_finite(omega, {name, ".omega"});
+  require_rotation(R, {name, ".R"});
 }
 
 std::string State::repr() const {

@@ -46,40 +46,46 @@ std::string format_matrix(const Eigen::Ref<const Eigen::MatrixXd>& m) {
 
 void throw_invalid(const std::string& message) { throw InvalidArgument(message); }
 
-void require_finite(double value, const char* name) {
-  if (!std::isfinite(value)) throw_invalid(std::string(name) + " must be finite, got " + format_double(value));
+std::string ArgName::str() const { return std::string(prefix_) + field_; }
+
+void require_finite(double value, ArgName name) {
+  if (!std::isfinite(value)) throw_invalid(name.str() + " must be finite, got " + format_double(value));
 }
 
-void require_positive(double value, const char* name) {
+void require_positive(double value, ArgName name) {
   if (!(std::isfinite(value) && value > 0.0))
-    throw_invalid(std::string(name) + " must be finite and > 0, got " + format_double(value));
+    throw_invalid(name.str() + " must be finite and > 0, got " + format_double(value));
 }
 
-void require_nonnegative(double value, const char* name) {
+void require_nonnegative(double value, ArgName name) {
   if (!(std::isfinite(value) && value >= 0.0))
-    throw_invalid(std::string(name) + " must be finite and >= 0, got " + format_double(value));
+    throw_invalid(name.str() + " must be finite and >= 0, got " + format_double(value));
 }
 
-void require_finite(const Eigen::Ref<const Eigen::MatrixXd>& m, const char* name) {
-  if (!m.allFinite()) throw_invalid(std::string(name) + " must be finite, got " + format_matrix(m));
+void require_finite(const Eigen::Ref<const Eigen::MatrixXd>& m, ArgName name) {
+  if (!m.allFinite()) throw_not_finite(m, name);
 }
 
-void require_rotation(const Mat3& R, const char* name, double tolerance) {
+void throw_not_finite(const Eigen::Ref<const Eigen::MatrixXd>& m, ArgName name) {
+  throw_invalid(name.str() + " must be finite, got " + format_matrix(m));
+}
+
+void require_rotation(const Mat3& R, ArgName name, double tolerance) {
   require_finite(R, name);
   const double orth = (R.transpose() * R - Mat3::Identity()).norm();
   const double det = R.determinant();
   if (!(orth <= tolerance && std::abs(det - 1.0) <= tolerance)) {
-    throw_invalid(std::string(name) + " must be a rotation matrix (R^T R = I and det R = +1 within " +
+    throw_invalid(name.str() + " must be a rotation matrix (R^T R = I and det R = +1 within " +
                   format_double(tolerance) + "), got ||R^T R - I||_F = " + format_double(orth) +
                   " and det R = " + format_double(det) + " (project_to_so3 gives the nearest rotation)");
   }
 }
 
-void require_unit_quaternion(const Vec4& q, const char* name) {
+void require_unit_quaternion(const Vec4& q, ArgName name) {
   require_finite(q, name);
   const double err = std::abs(q.norm() - 1.0);
   if (!(err <= kQuaternionTolerance))
-    throw_invalid(std::string(name) + " must be a unit quaternion (w, x, y, z) with | ||q|| - 1 | <= " +
+    throw_invalid(name.str() + " must be a unit quaternion (w, x, y, z) with | ||q|| - 1 | <= " +
                   format_double(kQuaternionTolerance) + ", got ||q|| = " + format_double(q.norm()));
 }
 
@@ -88,47 +94,47 @@ double asymmetry(const Eigen::Ref<const Eigen::MatrixXd>& m) {
   const double scale = std::max(1.0, m.norm());
   return (m - m.transpose()).norm() / scale;
 }
-void require_square(const Eigen::Ref<const Eigen::MatrixXd>& m, const char* name) {
+void require_square(const Eigen::Ref<const Eigen::MatrixXd>& m, ArgName name) {
   if (m.rows() != m.cols() || m.rows() == 0)
-    throw_invalid(std::string(name) + " must be a nonempty square matrix, got shape (" + std::to_string(m.rows()) +
+    throw_invalid(name.str() + " must be a nonempty square matrix, got shape (" + std::to_string(m.rows()) +
                   ", " + std::to_string(m.cols()) + ")");
 }
 }  // namespace
 
-void require_spd(const Eigen::Ref<const Eigen::MatrixXd>& m, const char* name) {
+void require_spd(const Eigen::Ref<const Eigen::MatrixXd>& m, ArgName name) {
   require_square(m, name);
   require_finite(m, name);
   const double asym = asymmetry(m);
   if (asym > 1e-10)
-    throw_invalid(std::string(name) + " must be symmetric positive definite; it is not symmetric (||M - M^T||_F / ||M||_F = " +
+    throw_invalid(name.str() + " must be symmetric positive definite; it is not symmetric (||M - M^T||_F / ||M||_F = " +
                   format_double(asym) + ")");
   const Eigen::MatrixXd sym = 0.5 * (m + m.transpose());
   const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(sym, Eigen::EigenvaluesOnly).eigenvalues()(0);
   if (!(lmin > 0.0) || sym.llt().info() != Eigen::Success)
-    throw_invalid(std::string(name) + " must be symmetric positive definite; its smallest eigenvalue is " +
+    throw_invalid(name.str() + " must be symmetric positive definite; its smallest eigenvalue is " +
                   format_double(lmin));
 }
 
-void require_spsd(const Eigen::Ref<const Eigen::MatrixXd>& m, const char* name) {
+void require_spsd(const Eigen::Ref<const Eigen::MatrixXd>& m, ArgName name) {
   require_square(m, name);
   require_finite(m, name);
   const double asym = asymmetry(m);
   if (asym > 1e-10)
-    throw_invalid(std::string(name) +
+    throw_invalid(name.str() +
                   " must be symmetric positive semidefinite; it is not symmetric (||M - M^T||_F / ||M||_F = " +
                   format_double(asym) + ")");
   const Eigen::MatrixXd sym = 0.5 * (m + m.transpose());
   const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(sym, Eigen::EigenvaluesOnly).eigenvalues();
   const double lmax = std::max(ev.cwiseAbs().maxCoeff(), 1e-300);
   if (ev(0) < -1e-12 * lmax)
-    throw_invalid(std::string(name) + " must be symmetric positive semidefinite; its smallest eigenvalue is " +
+    throw_invalid(name.str() + " must be symmetric positive semidefinite; its smallest eigenvalue is " +
                   format_double(ev(0)));
 }
 
 void require_shape(const Eigen::Ref<const Eigen::MatrixXd>& m, Eigen::Index rows, Eigen::Index cols,
-                   const char* name) {
+                   ArgName name) {
   if (m.rows() != rows || m.cols() != cols)
-    throw_invalid(std::string(name) + " must have shape (" + std::to_string(rows) + ", " + std::to_string(cols) +
+    throw_invalid(name.str() + " must have shape (" + std::to_string(rows) + ", " + std::to_string(cols) +
                   "), got (" + std::to_string(m.rows()) + ", " + std::to_string(m.cols()) + ")");
 }
 

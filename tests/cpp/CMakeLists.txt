@@ -20,3 +20,12 @@ if(NOT VCPFLIGHT_SANITIZERS)
                    -DWORK_DIR=${PROJECT_BINARY_DIR}/installed-example -DGENERATOR=${CMAKE_GENERATOR}
                    -P ${PROJECT_SOURCE_DIR}/cmake/test_installed_package.cmake)
 endif()
+
+# The no-allocation test replaces the program's global allocation functions, so it is an
+# executable of its own. Sanitizers bring their own allocator, so it is not built with them.
+if(NOT VCPFLIGHT_SANITIZERS)
+  add_executable(vcpflight_no_alloc_tests test_no_alloc.cpp)
+  target_link_libraries(vcpflight_no_alloc_tests PRIVATE vcpflight::vcpflight GTest::gtest_main)
+  vcpflight_project_target(vcpflight_no_alloc_tests)
+  gtest_discover_tests(vcpflight_no_alloc_tests DISCOVERY_TIMEOUT 120)
+endif()

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -51,6 +52,29 @@ inline Reference random_reference() {
   ref.phi_dot = uniform3(-1.0, 1.0);
   ref.phi_ddot = uniform3(-30.0, 30.0);
   return ref;
+}
+
+/// One random argument set for a controller or plant call.
+struct Sample {
+  State x;
+  Reference ref;
+  double b_hat;  ///< in [g.b_lower, g.b_upper]
+  Input u;
+};
+
+/// n random samples. b_hat is uniform in I_b = [g.b_lower, g.b_upper], except that every 16th
+/// sample sits on one end of I_b and the 8th after it on the other, so the projection of (31)
+/// is exercised too.
+inline std::vector<Sample> random_samples(std::size_t n, const Gains& g) {
+  std::vector<Sample> out(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    Sample& s = out[i];
+    s.x = random_state();
+    s.ref = random_reference();
+    s.b_hat = i % 16 == 0 ? g.b_lower : i % 16 == 8 ? g.b_upper : uniform(g.b_lower, g.b_upper);
+    s.u = random_input();
+  }
+  return out;
 }
 
 /// ||a - b|| / max(||a||, ||b||, floor).

@@ -32,23 +32,46 @@ std::string format_matrix(const Eigen::Ref<const Eigen::MatrixXd>& m);
 
 [[noreturn]] void throw_invalid(const std::string& message);
 
-void require_finite(double value, const char* name);
+/// The name of an argument in an error message: a prefix and an optional field joined as
+/// they stand ("x" and ".omega" name "x.omega"). Only a failing check joins them, so a check
+/// that passes builds no string and never allocates, whatever the length of the name.
+class ArgName {
+ public:
+  ArgName(const char* name) : prefix_(name) {}  // implicit: every check takes a plain name too
+  ArgName(const char* prefix, const char* field) : prefix_(prefix), field_(field) {}
+  /// prefix + field.
+  std::string str() const;
+
+ private:
+  const char* prefix_;
+  const char* field_ = "";
+};
+
+void require_finite(double value, ArgName name);
 /// finite and > 0
-void require_positive(double value, const char* name);
+void require_positive(double value, ArgName name);
 /// finite and >= 0
-void require_nonnegative(double value, const char* name);
-void require_finite(const Eigen::Ref<const Eigen::MatrixXd>& m, const char* name);
+void require_nonnegative(double value, ArgName name);
+void require_finite(const Eigen::Ref<const Eigen::MatrixXd>& m, ArgName name);
+/// The message of a failed require_finite on a matrix (out of line, off the hot path).
+[[noreturn]] void throw_not_finite(const Eigen::Ref<const Eigen::MatrixXd>& m, ArgName name);
+/// require_finite for a plain Eigen matrix or vector (Vec3, Mat3, ...): the test inline and
+/// unrolled for fixed sizes, the message out of line; the checked controller steps use this.
+template <int Rows, int Cols, int Options, int MaxRows, int MaxCols>
+inline void require_finite(const Eigen::Matrix<double, Rows, Cols, Options, MaxRows, MaxCols>& m, ArgName name) {
+  if (!m.allFinite()) throw_not_finite(m, name);
+}
 /// R^T R = I and det R = +1 within `tolerance`; the message says by how much R is off.
-void require_rotation(const Mat3& R, const char* name, double tolerance = kRotationTolerance);
+void require_rotation(const Mat3& R, ArgName name, double tolerance = kRotationTolerance);
 /// |‖q‖ - 1| <= kQuaternionTolerance (and finite).
-void require_unit_quaternion(const Vec4& q, const char* name);
+void require_unit_quaternion(const Vec4& q, ArgName name);
 /// Symmetric (to 1e-10 relative) and positive definite (Cholesky succeeds and the smallest
 /// eigenvalue is > 0); the message gives the asymmetry or the smallest eigenvalue.
-void require_spd(const Eigen::Ref<const Eigen::MatrixXd>& m, const char* name);
+void require_spd(const Eigen::Ref<const Eigen::MatrixXd>& m, ArgName name);
 /// Symmetric and positive semidefinite (smallest eigenvalue >= -1e-12 * largest).
-void require_spsd(const Eigen::Ref<const Eigen::MatrixXd>& m, const char* name);
+void require_spsd(const Eigen::Ref<const Eigen::MatrixXd>& m, ArgName name);
 /// rows x cols exactly.
 void require_shape(const Eigen::Ref<const Eigen::MatrixXd>& m, Eigen::Index rows, Eigen::Index cols,
-                   const char* name);
+                   ArgName name);
 
 }  // namespace vcpflight

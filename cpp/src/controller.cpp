@@ -96,16 +96,18 @@ VcpController::VcpController(const VehicleParams& model, const Gains& gains)
 
 Mat6 VcpController::A_cl() const { return vcp_A_c() - vcp_B_c() * K_; }
 
-Vec6 VcpController::xi(const State& x, const Reference& ref) const {
-  Vec6 e = tf_.eta(x);
+Vec6 VcpController::xi_of(const Vec6& eta, const Reference& ref) {
+  Vec6 e = eta;
   e.head<3>() -= ref.phi;
   e.tail<3>() -= ref.phi_dot;
   return e;
 }
 
-Input VcpController::control_law(const State& x, double b, const Vec6& xi, const Vec3& phi_ddot, Vec3& drag) const {
-  drag = tf_.C1_times(x.R, tf_.cop_velocity(x));  // C1 eta2 + C2 omega
-  const Vec3 lf2 = tf_.f1(x.R, x.omega) - b * drag;  // Eq. (10) with b
+Vec6 VcpController::xi(const State& x, const Reference& ref) const { return xi_of(tf_.eta(x), ref); }
+
+Input VcpController::control_law(const State& x, double b, const ControlTerms& t, const Vec6& xi,
+                                 const Vec3& phi_ddot) const {
+  const Vec3 lf2 = tf_.f1(x.R, x.omega) - b * t.drag;  // Eq. (10) with b
   const Vec3 w = -lf2 - K_ * xi + phi_ddot;
   Input u = tf_.M_pinv() * (x.R.transpose() * w);  // A^dagger(R) w
   u(3) -= gains_.k_w * x.omega.z();
@@ -113,8 +115,8 @@ Input VcpController::control_law(const State& x, double b, const Vec6& xi, const
 }
 
 Input VcpController::pfl_unchecked(const State& x, const Reference& ref) const {
-  Vec3 drag;
-  return control_law(x, tf_.params().b_w, xi(x, ref), ref.phi_ddot, drag);
+  const ControlTerms t = tf_.control_terms(x);
+  return control_law(x, tf_.params().b_w, t, xi_of(t.eta, ref), ref.phi_ddot);
 }
 
 double VcpController::b_hat_dot(double b_hat, double f4) const {
@@ -123,13 +125,13 @@ double VcpController::b_hat_dot(double b_hat, double f4) const {
 }
 
 AdaptiveOutput VcpController::tracking_unchecked(const State& x, double b_hat, const Reference& ref) const {
+  // Every shared subexpression once: R (omega x r_w) for eta2 and v_w, and R^T v_w for C1 v_w
+  // and the second term of f4.
+  const ControlTerms t = tf_.control_terms(x);
+  const Vec6 e = xi_of(t.eta, ref);
   AdaptiveOutput out;
-  const Vec6 e = xi(x, ref);
-  Vec3 drag;
-  out.u = control_law(x, b_hat, e, ref.phi_ddot, drag);
-  const Vec3 vw = tf_.cop_velocity(x);
-  const Vec3 body = tf_.inertia_inv().cwiseProduct(tf_.r_w().cross(x.R.transpose() * vw));
-  out.f4 = (f4_gain_ * e).dot(drag) - x.omega.dot(body);
+  out.u = control_law(x, b_hat, t, e, ref.phi_ddot);
+  out.f4 = (f4_gain_ * e).dot(t.drag) - x.omega.dot(t.drag_torque_rate);
   out.b_hat_dot = b_hat_dot(b_hat, out.f4);
   return out;
 }

@@ -35,10 +35,7 @@ VcpTransform::VcpTransform(const VehicleParams& params, double alpha) : p_(param
 
 Vec3 VcpTransform::eta1(const State& x) const { return x.r + (gamma_ * p_.l) * x.R.col(2); }
 
-Vec3 VcpTransform::eta2(const State& x) const {
-  const Vec3 w_x_rw(x.omega.y() * p_.l, -x.omega.x() * p_.l, 0.0);
-  return x.v + gamma_ * (x.R * w_x_rw);
-}
+Vec3 VcpTransform::eta2(const State& x) const { return x.v + gamma_ * (x.R * omega_x_rw(x.omega)); }
 
 Vec6 VcpTransform::eta(const State& x) const {
   Vec6 e;
@@ -60,8 +57,7 @@ State VcpTransform::inverse(const VcpState& z) const {
   x.R = z.R;
   x.omega = z.omega;
   x.r = z.eta1 - (gamma_ * p_.l) * z.R.col(2);
-  const Vec3 w_x_rw(z.omega.y() * p_.l, -z.omega.x() * p_.l, 0.0);
-  x.v = z.eta2 - gamma_ * (z.R * w_x_rw);
+  x.v = z.eta2 - gamma_ * (z.R * omega_x_rw(z.omega));
   return x;
 }
 
@@ -81,14 +77,18 @@ Mat3 VcpTransform::C2(const Mat3& R) const {
   return alpha_ * R * rwh * (Mat3::Identity() / p_.m - gamma_ * Iinv_.asDiagonal() * rwh * rwh);
 }
 
-Vec3 VcpTransform::cop_velocity(const State& x) const {
-  const Vec3 w_x_rw(x.omega.y() * p_.l, -x.omega.x() * p_.l, 0.0);
-  return x.v + x.R * w_x_rw;
-}
+Vec3 VcpTransform::cop_velocity(const State& x) const { return x.v + x.R * omega_x_rw(x.omega); }
 
-Vec3 VcpTransform::C1_times(const Mat3& R, const Vec3& y) const {
-  const Vec3 z = rw_.cross(Iinv_.cwiseProduct(rw_.cross(R.transpose() * y)));
-  return y / p_.m - gamma_ * (R * z);
+Vec3 VcpTransform::C1_times(const Mat3& R, const Vec3& y) const { return C1_times(R, y, inertia_moment(R, y)); }
+
+ControlTerms VcpTransform::control_terms(const State& x) const {
+  ControlTerms t;
+  const Vec3 R_w_x_rw = x.R * omega_x_rw(x.omega);
+  t.eta << eta1(x), x.v + gamma_ * R_w_x_rw;
+  t.cop_velocity = x.v + R_w_x_rw;
+  t.drag_torque_rate = inertia_moment(x.R, t.cop_velocity);
+  t.drag = C1_times(x.R, t.cop_velocity, t.drag_torque_rate);
+  return t;
 }
 
 Vec3 VcpTransform::drag_term(const State& x) const { return C1_times(x.R, cop_velocity(x)); }

@@ -78,6 +78,22 @@ TEST(VcpCoordinates, Eq10MatricesC1AndC2AsPrinted) {
   }
 }
 
+TEST(VcpCoordinates, ControlTermsAreTheSeparateTermsBitForBit) {
+  // control_terms shares R (omega x r_w) and R^T v_w between its fields; each must still be
+  // exactly what the separate methods compute, and the torque rate is I^-1 hat(r_w) R^T v_w.
+  const Mat3 rwh = hat(Vec3(0, 0, kParams.l));
+  const Mat3 Iinv = kParams.inertia().inverse();
+  for (int i = 0; i < 200; ++i) {
+    const State x = random_state();
+    const ControlTerms t = kTf.control_terms(x);
+    EXPECT_EQ(t.eta, kTf.eta(x));
+    EXPECT_EQ(t.cop_velocity, kTf.cop_velocity(x));
+    EXPECT_EQ(t.drag, kTf.drag_term(x));
+    EXPECT_EQ(t.drag, kTf.C1_times(x.R, t.cop_velocity));
+    EXPECT_LT(rel_err(t.drag_torque_rate, Iinv * rwh * x.R.transpose() * t.cop_velocity), 1e-14);
+  }
+}
+
 TEST(VcpCoordinates, Eq11AIndependentOfYawTorqueAndPseudoInverse) {
   for (int i = 0; i < 200; ++i) {
     const Mat3 R = random_rotation();

@@ -111,8 +111,10 @@ class VcpController {
   std::string repr() const;
 
  private:
-  // u for a given drag estimate; fills the centre-of-pressure velocity v_w and C1 v_w.
-  Input control_law(const State& x, double b, const Vec6& xi, const Vec3& phi_ddot, Vec3& drag) const;
+  // u of (33) for the drag estimate b, from the transform's terms at x and xi = eta - (phi, phi_dot).
+  Input control_law(const State& x, double b, const ControlTerms& t, const Vec6& xi, const Vec3& phi_ddot) const;
+  // xi from eta.
+  static Vec6 xi_of(const Vec6& eta, const Reference& ref);
   Gains gains_;
   VcpTransform tf_;
   Mat6 P_;

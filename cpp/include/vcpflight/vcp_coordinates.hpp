@@ -22,6 +22,15 @@ struct VcpState {
   std::string repr() const;
 };
 
+/// The terms of Phi_alpha and of the drag that the controllers (15), (30)-(31) and (33) need at
+/// one state, each computed once (VcpTransform::control_terms).
+struct ControlTerms {
+  Vec6 eta;                ///< eta = (eta1, eta2), Eq. (9) [m, m/s]
+  Vec3 cop_velocity;       ///< v_w = v + R (omega x r_w) = eta2 - alpha R hat(omega) r_w [m/s]
+  Vec3 drag;               ///< C1(R) eta2 + C2(R) omega = C1(R) v_w, the b_w term of Eq. (10) [m/(kg s)]
+  Vec3 drag_torque_rate;   ///< I^-1 hat(r_w) R^T v_w: -omega_dot of the drag torque per unit b_w [1/(kg s)]
+};
+
 /// Phi_alpha and the terms of the output dynamics (12)-(14) for a vehicle and a VCP gain
 /// alpha > 0 (gamma = 1 + alpha). Immutable after construction; every method is
 /// allocation-free and checks nothing, callers validate at the API boundary.
@@ -62,6 +71,9 @@ class VcpTransform {
   Vec3 cop_velocity(const State& x) const;
   /// C1(R) y without forming C1: y / m - gamma R hat(r_w) I^-1 hat(r_w) R^T y.
   Vec3 C1_times(const Mat3& R, const Vec3& y) const;
+  /// eta, v_w, C1(R) v_w and I^-1 hat(r_w) R^T v_w at x, sharing R (omega x r_w) and R^T v_w;
+  /// each field is bit-for-bit what eta(), cop_velocity() and drag_term() return.
+  ControlTerms control_terms(const State& x) const;
   /// Eq. (10): L_f^2 eta1(x) = f1(R, omega) - b_w (C1(R) eta2 + C2(R) omega), for the drag
   /// coefficient b_w given (the true one, or an estimate b_hat).
   Vec3 lf2_eta1(const State& x, double b_w) const;
@@ -90,6 +102,13 @@ class VcpTransform {
   std::string repr() const;
 
  private:
+  // omega x r_w = l (omega_2, -omega_1, 0).
+  Vec3 omega_x_rw(const Vec3& omega) const { return Vec3(omega.y() * p_.l, -omega.x() * p_.l, 0.0); }
+  // I^-1 hat(r_w) R^T y, the inner factor of C1(R) y.
+  Vec3 inertia_moment(const Mat3& R, const Vec3& y) const { return Iinv_.cwiseProduct(rw_.cross(R.transpose() * y)); }
+  // C1(R) y = y / m - gamma R hat(r_w) inner, with inner = inertia_moment(R, y).
+  Vec3 C1_times(const Mat3& R, const Vec3& y, const Vec3& inner) const { return y / p_.m - gamma_ * (R * rw_.cross(inner)); }
+
   VehicleParams p_;
   double alpha_;
   double gamma_;

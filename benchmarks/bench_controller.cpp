@@ -1,0 +1,145 @@
+// Google Benchmark: the controller's hot path and the plant right-hand side, one call each.
+//
+// Every timed call takes its arguments from a ring of kRingSize pre-generated random samples
+// (bench_common.hpp), so no call sees the arguments of the one before and nothing can be
+// constant-folded; every result goes through benchmark::DoNotOptimize. The ring index costs
+// one add and one mask per iteration (the "ring_overhead" benchmark measures what is left of a
+// call that does nothing but read a sample). Run with repetitions, e.g.
+//   vcpflight_bench_controller --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
+// and compare medians; benchmarks/run does that and tabulates the result.
+#include <benchmark/benchmark.h>
+
+#include "bench_common.hpp"
+
+namespace {
+
+using namespace vcpflight;
+using bench::kRingSize;
+using bench::ring;
+using bench::Sample;
+
+/// Times f(sample) over the ring. f returns what the call computes.
+template <class F>
+void over_ring(benchmark::State& state, F f) {
+  const std::vector<Sample>& samples = ring();
+  std::size_t i = 0;
+  for (auto _ : state) {
+    auto out = f(samples[i++ & (kRingSize - 1)]);
+    benchmark::DoNotOptimize(out);
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
+const VcpController& controller() { return bench::paper_controller(); }
+const VcpTransform& transform() { return bench::paper_controller().transform(); }
+
+// --- reading a sample: the floor under every number below ------------------------------------
+
+void ring_overhead(benchmark::State& st) {
+  over_ring(st, [](const Sample& s) { return s.b_hat; });
+}
+
+// --- VCP coordinates, Eqs. (9)-(11) ------------------------------------------------------------
+
+void vcp_eta(benchmark::State& st) {  // Eq. (9): eta = (eta1, eta2)
+  over_ring(st, [](const Sample& s) { return transform().eta(s.x); });
+}
+
+void vcp_lf2_eta1(benchmark::State& st) {  // Eq. (10) with the estimate b_hat
+  over_ring(st, [](const Sample& s) { return transform().lf2_eta1(s.x, s.b_hat); });
+}
+
+void vcp_A_pinv(benchmark::State& st) {  // A^dagger(R) = M^+ R^T (NOTES section 3)
+  over_ring(st, [](const Sample& s) { return Mat43(transform().A_pinv(s.x.R)); });
+}
+
+void vcp_lf2_eta1_with_A_pinv(benchmark::State& st) {  // A^dagger(R) (-L_f^2 eta1): (15) without K eta
+  over_ring(st, [](const Sample& s) {
+    const VcpTransform& tf = transform();
+    return Input(tf.A_pinv(s.x.R) * (-tf.lf2_eta1(s.x, s.b_hat)));
+  });
+}
+
+// --- the controllers, Eqs. (15), (30)-(31), (33) -------------------------------------------------
+
+void pfl_unchecked(benchmark::State& st) {  // Eq. (15)/(33) with b_hat = b_w
+  over_ring(st, [](const Sample& s) { return controller().pfl_unchecked(s.x, s.ref); });
+}
+
+void pfl_checked(benchmark::State& st) {
+  over_ring(st, [](const Sample& s) { return controller().pfl(s.x, s.ref); });
+}
+
+void adaptive_checked(benchmark::State& st) {  // Eqs. (30)-(31), regulation to the origin
+  over_ring(st, [](const Sample& s) { return controller().adaptive(s.x, s.b_hat); });
+}
+
+void tracking_unchecked(benchmark::State& st) {  // Eq. (33) with f4 and the projection (31)
+  over_ring(st, [](const Sample& s) { return controller().tracking_unchecked(s.x, s.b_hat, s.ref); });
+}
+
+void tracking_checked(benchmark::State& st) {
+  over_ring(st, [](const Sample& s) { return controller().tracking(s.x, s.b_hat, s.ref); });
+}
+
+// --- the plant, Eqs. (1)-(6) ---------------------------------------------------------------------
+
+void plant_derivative_unchecked(benchmark::State& st) {
+  const VehicleParams p = VehicleParams::robobee();
+  over_ring(st, [&p](const Sample& s) { return plant_derivative(p, s.x, s.u); });
+}
+
+void plant_derivative_checked(benchmark::State& st) {
+  const VehicleParams p = VehicleParams::robobee();
+  over_ring(st, [&p](const Sample& s) { return vcpflight::plant_derivative_checked(p, s.x, s.u); });
+}
+
+// --- the one-off design work ---------------------------------------------------------------------
+
+void riccati_vcp_lqr(benchmark::State& st) {  // the CARE of (A_c + k_c I, B_c, Q_c, R_c), section 7.1
+  const double k_c = static_cast<double>(st.range(0));
+  const Mat6 Q_c = paper_Q_c();
+  const Mat3 R_c = paper_R_c();
+  for (auto _ : st) {
+    LqrResult lqr = vcp_lqr(Q_c, R_c, k_c);
+    benchmark::DoNotOptimize(lqr);
+  }
+}
+
+void controller_construction(benchmark::State& st) {  // CARE + Lemma 2 bound on 1001 points of I_b
+  const VehicleParams p = VehicleParams::robobee();
+  const Gains g = Gains::paper(3.0);
+  for (auto _ : st) {
+    VcpController c(p, g);
+    benchmark::DoNotOptimize(c);
+  }
+}
+
+}  // namespace
+
+BENCHMARK(ring_overhead);
+BENCHMARK(vcp_eta);
+BENCHMARK(vcp_lf2_eta1);
+BENCHMARK(vcp_A_pinv);
+BENCHMARK(vcp_lf2_eta1_with_A_pinv);
+BENCHMARK(pfl_unchecked);
+BENCHMARK(pfl_checked);
+BENCHMARK(adaptive_checked);
+BENCHMARK(tracking_unchecked);
+BENCHMARK(tracking_checked);
+BENCHMARK(plant_derivative_unchecked);
+BENCHMARK(plant_derivative_checked);
+BENCHMARK(riccati_vcp_lqr)->Arg(0)->Arg(3)->Unit(benchmark::kMicrosecond);
+BENCHMARK(controller_construction)->Unit(benchmark::kMillisecond);
+
+// Simulator benchmarks (to add when simulator.hpp and trajectory.hpp land): a new file
+// benchmarks/bench_simulator.cpp, registered by uncommenting its line in
+// benchmarks/CMakeLists.txt; benchmarks/run then runs and tabulates it with no change. With
+// bench::paper_controller(), bench::paper_initial_state() and bench::kPaperBHat0 it needs:
+//   - the 10 s Lissajous run (35)-(37), continuous and sampled at 10 kHz (zero-order hold):
+//       BENCHMARK(simulate_lissajous)->Arg(0)->Arg(10000)->Unit(benchmark::kMillisecond)->UseRealTime();
+//     with state.range(0) the sampling rate [Hz], 0 for the continuous controller;
+//   - batch throughput: the same run for a batch of initial states split over worker threads,
+//       BENCHMARK(simulate_batch)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+//     with state.range(0) the thread count, and state.SetItemsProcessed(runs) so the JSON
+//     carries runs/s.

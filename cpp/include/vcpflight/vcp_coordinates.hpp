@@ -107,7 +107,9 @@ class VcpTransform {
   // I^-1 hat(r_w) R^T y, the inner factor of C1(R) y.
   Vec3 inertia_moment(const Mat3& R, const Vec3& y) const { return Iinv_.cwiseProduct(rw_.cross(R.transpose() * y)); }
   // C1(R) y = y / m - gamma R hat(r_w) inner, with inner = inertia_moment(R, y).
-  Vec3 C1_times(const Mat3& R, const Vec3& y, const Vec3& inner) const { return y / p_.m - gamma_ * (R * rw_.cross(inner)); }
+  Vec3 C1_times(const Mat3& R, const Vec3& y, const Vec3& inner) const {
+    return y / p_.m - gamma_ * (R * rw_.cross(inner));
+  }
 
   VehicleParams p_;
   double alpha_;

@@ -21,5 +21,4 @@ function(vcpflight_add_benchmark name)
 endfunction()
 
 vcpflight_add_benchmark(vcpflight_bench_controller bench_controller.cpp)
-# When simulator.hpp and trajectory.hpp land (see the end of bench_controller.cpp):
-# vcpflight_add_benchmark(vcpflight_bench_simulator bench_simulator.cpp)
+vcpflight_add_benchmark(vcpflight_bench_simulator bench_simulator.cpp)

@@ -132,14 +132,4 @@ BENCHMARK(plant_derivative_checked);
 BENCHMARK(riccati_vcp_lqr)->Arg(0)->Arg(3)->Unit(benchmark::kMicrosecond);
 BENCHMARK(controller_construction)->Unit(benchmark::kMillisecond);
 
-// Simulator benchmarks (to add when simulator.hpp and trajectory.hpp land): a new file
-// benchmarks/bench_simulator.cpp, registered by uncommenting its line in
-// benchmarks/CMakeLists.txt; benchmarks/run then runs and tabulates it with no change. With
-// bench::paper_controller(), bench::paper_initial_state() and bench::kPaperBHat0 it needs:
-//   - the 10 s Lissajous run (35)-(37), continuous and sampled at 10 kHz (zero-order hold):
-//       BENCHMARK(simulate_lissajous)->Arg(0)->Arg(10000)->Unit(benchmark::kMillisecond)->UseRealTime();
-//     with state.range(0) the sampling rate [Hz], 0 for the continuous controller;
-//   - batch throughput: the same run for a batch of initial states split over worker threads,
-//       BENCHMARK(simulate_batch)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-//     with state.range(0) the thread count, and state.SetItemsProcessed(runs) so the JSON
-//     carries runs/s.
+// The simulator's benchmarks are in bench_simulator.cpp.

@@ -235,13 +235,38 @@ def closed_loop_cases(repetitions: int, t_final: float) -> dict:
             "final_b_hat": float(y_end[13]),
         }
     }
-    # HOOK (simulator): when the CVODE simulator lands (simulator.hpp, bound in
-    # python/bindings), time its Python full run here: the same scenario (controller above,
-    # y0 as a vf.State with b_hat(0) = g.b_lower, t_final, the Lissajous reference of
-    # trajectory.hpp), rtol = 1e-8 and atol = nb.ATOL (the same tolerances), continuous
-    # controller; store it as result["vcpflight_cvode"] with the same fields ("wall_s",
-    # "cpu_s" from _stats, "rhs_evaluations" if the result reports them). report.py prints
-    # every entry of this dict and its speed-up over "scipy_dop853_numpy" with no change.
+    # The same scenario with the library's CVODE simulator, called from Python: the same
+    # tolerances (rtol 1e-8, numpy_baseline.ATOL), continuous controller, the Lissajous
+    # reference (35)-(37); once with 1 kHz outputs (what Fig. 2 is drawn from), once with the
+    # end points only (the integrator alone).
+    x0 = vf.State(r=y0[0:3], R=nb.quat_to_rot(y0[3:7]), v=y0[7:10], omega=y0[10:13])
+    for name, output in (("vcpflight_cvode", None), ("vcpflight_cvode_endpoints", [0.0, t_final])):
+        opts = vf.SimulationOptions(
+            t_final=t_final, output_dt=1e-3, output_times=output, rtol=1e-8, atol=float(nb.ATOL[0]),
+            atol_b_hat=float(nb.ATOL[13]),
+        )
+        sim = vf.Simulator(p, controller, "adaptive", vf.Lissajous(), opts)
+        walls, cpus_c = [], []
+        for _ in range(max(5, repetitions)):
+            c0, w0 = time.process_time(), time.perf_counter()
+            res = sim.run(x0, g.b_lower)
+            cpus_c.append(time.process_time() - c0)
+            walls.append(time.perf_counter() - w0)
+            if not res.success:
+                raise RuntimeError(f"the simulator failed: {res.message}")
+        result[name] = {
+            "what": "vcpflight.Simulator.run from Python: CVODE Adams, rtol=1e-8, atol=numpy_baseline.ATOL, "
+            + ("10,001 outputs (1 kHz)" if output is None else "outputs at t = 0 and t_final only"),
+            "t_final_s": t_final,
+            "wall_s": _stats(walls),
+            "cpu_s": _stats(cpus_c),
+            "repetitions": len(walls),
+            "rhs_evaluations": res.stats["rhs_evaluations"],
+            "steps": res.stats["steps"],
+            "final_vcp_error_m": float(np.linalg.norm(res.xi[-1, :3])),
+            "final_b_hat": float(res.b_hat[-1]),
+        }
+        print(f"  {name:28s} {statistics.median(cpus_c) * 1e3:10.2f} ms CPU, {res.stats['steps']} steps", flush=True)
     print(
         f"  scipy_dop853_numpy           {statistics.median(cpus):10.2f} s CPU for {t_final:g} s simulated, "
         f"{last.nfev} RHS evaluations",

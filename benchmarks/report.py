@@ -21,6 +21,8 @@ import sys
 # Goals of the "Benchmarks" issue: reported, never asserted.
 GOAL_TRACKING_NS = 100.0
 GOAL_BINDING_OVERHEAD_NS = 1500.0
+GOAL_LISSAJOUS_MS = 20.0  # one 10 s Lissajous run, k_c = 3, rtol 1e-8, continuous mode
+GOAL_SPEEDUP_OVER_SCIPY = 300.0
 
 
 def load_cpp(directory: pathlib.Path) -> tuple[dict, dict]:
@@ -266,6 +268,28 @@ def main(argv=None) -> int:
                 "met" if v <= GOAL_BINDING_OVERHEAD_NS else "missed",
             ]
         )
+    for name in ("simulate_lissajous/rate_hz:0/dense:1/real_time", "simulate_lissajous/rate_hz:0/dense:0/real_time"):
+        if name in cpp and "cpu_ns" in cpp[name]:
+            v = cpp[name]["cpu_ns"]
+            goals.append(
+                [
+                    f"C++ `{name}` (10 s simulated) <= {GOAL_LISSAJOUS_MS:g} ms",
+                    fmt_time(v),
+                    "met" if v <= GOAL_LISSAJOUS_MS * 1e6 else "missed",
+                ]
+            )
+    cl = (py or {}).get("closed_loop", {})
+    ref = cl.get("scipy_dop853_numpy")
+    for name in ("vcpflight_cvode", "vcpflight_cvode_endpoints"):
+        if ref and name in cl and ref.get("t_final_s") == 10.0:
+            v = ref["cpu_s"]["median"] / cl[name]["cpu_s"]["median"]
+            goals.append(
+                [
+                    f"`{name}` at least {GOAL_SPEEDUP_OVER_SCIPY:g}x faster than NumPy + SciPy DOP853 (CPU time)",
+                    f"{v:.3g}x",
+                    "met" if v >= GOAL_SPEEDUP_OVER_SCIPY else "missed",
+                ]
+            )
     out_md.append("\n### Goals (reported, never asserted)\n")
     out_md.append(table(["goal", "measured", ""], goals))
     summary["goals"] = goals

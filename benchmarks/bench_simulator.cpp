@@ -1,0 +1,53 @@
+// Google Benchmark: the closed-loop simulator (section 7.2). The paper's 10 s Lissajous run
+// (35)-(37) with k_c = 3, rtol 1e-8, atol as the NumPy + SciPy baseline
+// (benchmarks/numpy_baseline.py: 1e-10, and 2e-14 N s/m on b_hat), continuous or sampled at
+// 10 kHz (zero-order hold), with 10,001 outputs (1 kHz, what Fig. 2 is drawn from) or only
+// the end points (the integrator alone).
+#include <benchmark/benchmark.h>
+
+#include "bench_common.hpp"
+#include "vcpflight/simulator.hpp"
+
+namespace {
+
+using namespace vcpflight;
+
+Simulator paper_simulator(double sample_rate, bool dense_output) {
+  SimulationOptions o;
+  o.t_final = 10.0;
+  o.rtol = 1e-8;
+  o.atol = 1e-10;
+  o.atol_b_hat = 1e-10 * 2.0e-4;
+  if (!dense_output) o.output_times = {0.0, 10.0};
+  if (sample_rate > 0) {
+    o.mode = ControlMode::Sampled;
+    o.sample_rate = sample_rate;
+  }
+  return Simulator(VehicleParams::robobee(), bench::paper_controller(), ControllerKind::Adaptive, Lissajous(), o);
+}
+
+// state.range(0): controller rate [Hz], 0 for the continuous controller; range(1): 1 for
+// 10,001 outputs, 0 for the two end points.
+void simulate_lissajous(benchmark::State& st) {
+  const Simulator sim = paper_simulator(static_cast<double>(st.range(0)), st.range(1) != 0);
+  long steps = 0, rhs = 0;
+  for (auto _ : st) {
+    SimulationResult r = sim.run(bench::paper_initial_state(), bench::kPaperBHat0);
+    if (!r.success) st.SkipWithError(r.message.c_str());
+    steps = r.stats.steps;
+    rhs = r.stats.rhs_evaluations;
+    benchmark::DoNotOptimize(r);
+  }
+  st.counters["steps"] = static_cast<double>(steps);
+  st.counters["rhs_evaluations"] = static_cast<double>(rhs);
+}
+
+}  // namespace
+
+BENCHMARK(simulate_lissajous)
+    ->ArgNames({"rate_hz", "dense"})
+    ->Args({0, 1})
+    ->Args({0, 0})
+    ->Args({10000, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();

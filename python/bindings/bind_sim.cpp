@@ -55,7 +55,7 @@ std::string options_repr(const SimulationOptions& o) {
          ", atol_b_hat=" + format_double(o.atol_b_hat) + ", max_steps=" + std::to_string(o.max_steps) +
          ", max_step=" + format_double(o.max_step) + ", mode='" + mode_name(o.mode) +
          "', sample_rate=" + format_double(o.sample_rate) + ", divergence_limit=" + format_double(o.divergence_limit) +
-         ")";
+         (o.limits.active() ? ", limits=active" : "") + ")";
 }
 
 void bind_references(py::module_& m) {
@@ -149,13 +149,58 @@ py::object reference_object(const ReferenceTrajectory& r) {
   return std::visit([](const auto& v) { return py::cast(v); }, r);
 }
 
+void bind_limits(py::module_& m) {
+  const InputLimits d;
+  py::class_<InputLimits>(m, "InputLimits",
+                          "Actuator limits applied to the controller's input before the plant (default: none, as\n"
+                          "in the paper). InputLimits.authors_code(): T in [0, 40] m/s^2, |tau_1|, |tau_2| <= 2e-6 N m.")
+      .def(py::init([](double thrust_min, double thrust_max, double torque_max, double yaw_torque_max) {
+             InputLimits l;
+             l.thrust_min = thrust_min;
+             l.thrust_max = thrust_max;
+             l.torque_max = torque_max;
+             l.yaw_torque_max = yaw_torque_max;
+             l.validate();
+             return l;
+           }),
+           py::kw_only(), py::arg("thrust_min") = d.thrust_min, py::arg("thrust_max") = d.thrust_max,
+           py::arg("torque_max") = d.torque_max, py::arg("yaw_torque_max") = d.yaw_torque_max,
+           "thrust_min < thrust_max [m/s^2]; torque_max on |tau_1|, |tau_2| [N m] > 0; yaw_torque_max on\n"
+           "|tau_3| [N m] > 0; infinite values mean no limit.")
+      .def_static("authors_code", &InputLimits::authors_code)
+      .def_readonly("thrust_min", &InputLimits::thrust_min)
+      .def_readonly("thrust_max", &InputLimits::thrust_max)
+      .def_readonly("torque_max", &InputLimits::torque_max)
+      .def_readonly("yaw_torque_max", &InputLimits::yaw_torque_max)
+      .def_property_readonly("active", &InputLimits::active)
+      .def("apply", [](const InputLimits& l, py::handle u) { return Input(l.apply(to_vec4(u, "u"))); }, py::arg("u"),
+           "u clipped to the limits.")
+      .def("__repr__", [](const InputLimits& l) {
+        return "InputLimits(thrust_min=" + format_double(l.thrust_min) + ", thrust_max=" + format_double(l.thrust_max) +
+               ", torque_max=" + format_double(l.torque_max) + ", yaw_torque_max=" + format_double(l.yaw_torque_max) +
+               ")";
+      })
+      .def(py::pickle(
+          [](const InputLimits& l) { return py::make_tuple(l.thrust_min, l.thrust_max, l.torque_max, l.yaw_torque_max); },
+          [](const py::tuple& t) {
+            InputLimits l;
+            l.thrust_min = t[0].cast<double>();
+            l.thrust_max = t[1].cast<double>();
+            l.torque_max = t[2].cast<double>();
+            l.yaw_torque_max = t[3].cast<double>();
+            l.validate();
+            return l;
+          }));
+}
+
 void bind_simulation(py::module_& m) {
   const SimulationOptions d;
   py::class_<SimulationOptions>(m, "SimulationOptions",
                                 "Options of a closed-loop simulation (SI units; immutable, use replace()).")
       .def(py::init([](double t_final, double output_dt, py::handle output_times, const std::string& method,
                        double rtol, double atol, double atol_b_hat, long max_steps, double max_step,
-                       const std::string& mode, double sample_rate, double divergence_limit) {
+                       const std::string& mode, double sample_rate, double divergence_limit,
+                       const InputLimits* limits) {
              SimulationOptions o;
              o.t_final = t_final;
              o.output_dt = output_dt;
@@ -170,6 +215,7 @@ void bind_simulation(py::module_& m) {
                                               {{"continuous", ControlMode::Continuous}, {"sampled", ControlMode::Sampled}});
              o.sample_rate = sample_rate;
              o.divergence_limit = divergence_limit;
+             if (limits) o.limits = *limits;
              o.validate();
              return o;
            }),
@@ -177,12 +223,13 @@ void bind_simulation(py::module_& m) {
            py::arg("output_times") = py::none(), py::arg("method") = "adams", py::arg("rtol") = d.rtol,
            py::arg("atol") = d.atol, py::arg("atol_b_hat") = d.atol_b_hat, py::arg("max_steps") = d.max_steps,
            py::arg("max_step") = d.max_step, py::arg("mode") = "continuous", py::arg("sample_rate") = d.sample_rate,
-           py::arg("divergence_limit") = d.divergence_limit,
+           py::arg("divergence_limit") = d.divergence_limit, py::arg("limits") = nullptr,
            "t_final [s] > 0; output_dt [s] > 0 (used when output_times is None); output_times: increasing,\n"
            "in [0, t_final]; method 'adams' (non-stiff, fixed-point) or 'bdf' (Newton, dense); rtol > 0;\n"
            "atol > 0 on r [m], q, v [m/s], omega [rad/s]; atol_b_hat > 0 [N s/m]; max_steps > 0 between\n"
            "outputs; max_step [s] >= 0 (0: none); mode 'continuous' or 'sampled' (zero-order hold at\n"
-           "sample_rate [Hz], CVODE re-initialised each sample); divergence_limit on |r|, |v|, |omega|.")
+           "sample_rate [Hz], CVODE re-initialised each sample); divergence_limit on |r|, |v|, |omega|;\n"
+           "limits: InputLimits (None: no actuator limits).")
       .def_readonly("t_final", &SimulationOptions::t_final)
       .def_readonly("output_dt", &SimulationOptions::output_dt)
       .def_property_readonly("output_times",
@@ -199,12 +246,13 @@ void bind_simulation(py::module_& m) {
       .def_property_readonly("mode", [](const SimulationOptions& o) { return mode_name(o.mode); })
       .def_readonly("sample_rate", &SimulationOptions::sample_rate)
       .def_readonly("divergence_limit", &SimulationOptions::divergence_limit)
+      .def_readonly("limits", &SimulationOptions::limits)
       .def("resolved_output_times", [](const SimulationOptions& o) { return vector_of(o.resolved_output_times()); })
       .def("replace",
            [](py::object self, const py::kwargs& kw) {
              return replace_fields(self, kw,
                                    {"t_final", "output_dt", "output_times", "method", "rtol", "atol", "atol_b_hat",
-                                    "max_steps", "max_step", "mode", "sample_rate", "divergence_limit"});
+                                    "max_steps", "max_step", "mode", "sample_rate", "divergence_limit", "limits"});
            },
            "A copy with the given fields changed (validated).")
       .def("__repr__", &options_repr)
@@ -212,7 +260,7 @@ void bind_simulation(py::module_& m) {
           [](py::object self) {
             py::dict kw;
             for (const char* f : {"t_final", "output_dt", "output_times", "method", "rtol", "atol", "atol_b_hat",
-                                  "max_steps", "max_step", "mode", "sample_rate", "divergence_limit"})
+                                  "max_steps", "max_step", "mode", "sample_rate", "divergence_limit", "limits"})
               kw[f] = self.attr(f);
             return kw;
           },
@@ -360,6 +408,7 @@ void bind_simulation(py::module_& m) {
 
 void bind_sim(py::module_& m) {
   bind_references(m);
+  bind_limits(m);
   bind_simulation(m);
 }
 

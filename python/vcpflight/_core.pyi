@@ -308,6 +308,24 @@ class SampledReference:
     def phi(self) -> Array: ...
     def at(self, t: float) -> Reference: ...
 
+class InputLimits:
+    def __init__(
+        self,
+        *,
+        thrust_min: float = ...,
+        thrust_max: float = ...,
+        torque_max: float = ...,
+        yaw_torque_max: float = ...,
+    ) -> None: ...
+    @staticmethod
+    def authors_code() -> InputLimits: ...
+    thrust_min: float
+    thrust_max: float
+    torque_max: float
+    yaw_torque_max: float
+    active: bool
+    def apply(self, u: ArrayLike) -> Array: ...
+
 class SimulationOptions:
     def __init__(
         self,
@@ -324,6 +342,7 @@ class SimulationOptions:
         mode: Literal["continuous", "sampled"] = "continuous",
         sample_rate: float = 1e4,
         divergence_limit: float = 1e4,
+        limits: InputLimits | None = None,
     ) -> None: ...
     t_final: float
     output_dt: float
@@ -337,6 +356,7 @@ class SimulationOptions:
     mode: str
     sample_rate: float
     divergence_limit: float
+    limits: InputLimits
     def resolved_output_times(self) -> Array: ...
     def replace(self, **changes: Any) -> SimulationOptions: ...
 

@@ -131,6 +131,11 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--mode", choices=["continuous", "sampled"], default=d.mode,
                    help="control law in the right-hand side, or sampled with a zero-order hold")
     g.add_argument("--sample-rate", type=_positive_float, default=d.sample_rate, help="controller rate [Hz] (sampled)")
+    g = lj.add_argument_group("actuator limits (none in the paper)")
+    g.add_argument("--thrust-min", type=float, default=d.thrust_min, help="lower bound on T [m/s^2]")
+    g.add_argument("--thrust-max", type=float, default=d.thrust_max, help="upper bound on T [m/s^2]")
+    g.add_argument("--torque-max", type=_positive_float, default=d.torque_max, help="bound on |tau_1|, |tau_2| [N m]")
+    g.add_argument("--yaw-torque-max", type=_positive_float, default=d.yaw_torque_max, help="bound on |tau_3| [N m]")
     g.add_argument("--glyph-time", type=_nonnegative_float, default=d.glyph_time,
                    help="Fig. 2(a) draws body glyphs for t below this [s]")
     lj.set_defaults(func=_cmd_lissajous)

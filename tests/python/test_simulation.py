@@ -218,3 +218,24 @@ def test_trajectory_npz_round_trip(tmp_path):
     np.testing.assert_array_equal(back.b_hat, tr.b_hat)
     assert back.meta == tr.meta and back.success and back.stats["steps"] == tr.stats["steps"]
     assert tr.at(0.5, "b_hat") == pytest.approx(tr.b_hat[500])
+
+
+def test_input_limits_clip_what_reaches_the_plant():
+    lim = vf.InputLimits.authors_code()
+    assert (lim.thrust_min, lim.thrust_max, lim.torque_max) == (0.0, 40.0, 2e-6) and lim.active
+    assert not vf.InputLimits().active
+    np.testing.assert_array_equal(lim.apply([50.0, 3e-6, -3e-6, 1.0]), [40.0, 2e-6, -2e-6, 1.0])
+    s = vf.PaperScenario.make(3.0)
+    sim = vf.Simulator(s.plant, vf.VcpController(s.plant, s.gains), "adaptive", s.reference,
+                       vf.SimulationOptions(t_final=2.0, limits=lim))
+    res = sim.run(s.x0, s.b_hat0)
+    assert res.success
+    assert res.u[:, 0].min() >= 0.0 and res.u[:, 0].max() <= 40.0
+    assert np.abs(res.u[:, 1:3]).max() <= 2e-6
+    # the limits bind on this reference (the unlimited run asks for up to ~200 m/s^2)
+    assert np.isclose(res.u[:, 0].max(), 40.0) and np.isclose(res.u[:, 0].min(), 0.0)
+    with pytest.raises(ValueError, match="thrust_min < thrust_max"):
+        vf.InputLimits(thrust_min=5.0, thrust_max=1.0)
+    with pytest.raises(ValueError, match="options.limits.torque_max must be > 0"):
+        vf.InputLimits(torque_max=0.0)
+    assert vf.SimulationOptions(limits=lim).replace(rtol=1e-6).limits.thrust_max == 40.0

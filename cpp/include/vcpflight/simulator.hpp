@@ -8,6 +8,7 @@
 /// entries of R is unstable off SO(3)); the right-hand side normalises it where it is used,
 /// and every R handed out is the exact rotation of the normalised quaternion.
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -40,6 +41,22 @@ enum class ControlMode {
                ///< from x(t_k), held until t_{k+1}, and CVODE is re-initialised at each sample
 };
 
+/// Actuator limits applied to the controller's input before it reaches the plant (the
+/// paper's simulation has none, the default; the authors' code bounds T to [0, 40] m/s^2 and
+/// |tau_1|, |tau_2| to 2e-6 N m, NOTES section 5). The adaptive law is not told about them.
+struct InputLimits {
+  double thrust_min = -std::numeric_limits<double>::infinity();  ///< [m/s^2]
+  double thrust_max = std::numeric_limits<double>::infinity();   ///< [m/s^2], > thrust_min
+  double torque_max = std::numeric_limits<double>::infinity();   ///< bound on |tau_1|, |tau_2| [N m], > 0
+  double yaw_torque_max = std::numeric_limits<double>::infinity();  ///< bound on |tau_3| [N m], > 0
+  /// The authors' limits: T in [0, 40] m/s^2, |tau_1|, |tau_2| <= 2e-6 N m, tau_3 unbounded.
+  static InputLimits authors_code();
+  bool active() const;
+  /// u clipped to the limits.
+  Input apply(const Input& u) const;
+  void validate() const;
+};
+
 /// Options of a simulation. SI units.
 struct SimulationOptions {
   double t_final = 10.0;            ///< final time [s], > 0 (the run starts at t = 0)
@@ -56,6 +73,7 @@ struct SimulationOptions {
   /// The run stops (success = false, flag CV_ROOT_RETURN, found by CVODE's rootfinding) when
   /// |r| [m], |v| [m/s] or |omega| [rad/s] reaches this, > 0.
   double divergence_limit = 1e4;
+  InputLimits limits;               ///< actuator limits (none by default, as in the paper)
 
   /// Throws InvalidArgument naming the option, the value and the rule.
   void validate() const;
@@ -129,8 +147,8 @@ class Simulator {
   const ReferenceTrajectory& reference() const { return reference_; }
   const SimulationOptions& options() const { return options_; }
 
-  /// The control law as the simulator applies it: u and d b_hat/dt at (t, x, b_hat), with
-  /// b_hat clamped into I_b for the adaptive controller.
+  /// The control law as the simulator applies it: u (after options.limits) and d b_hat/dt
+  /// of (31) with projection at (t, x, b_hat).
   AdaptiveOutput control(double t, const State& x, double b_hat) const;
 
  private:

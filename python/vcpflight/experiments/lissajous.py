@@ -24,6 +24,7 @@ import numpy as np
 
 from .._core import (
     Gains,
+    InputLimits,
     Lissajous,
     SimulationOptions,
     Simulator,
@@ -72,6 +73,11 @@ class LissajousConfig:
     method: str = "adams"  #: "adams" or "bdf"
     mode: str = "continuous"  #: "continuous" or "sampled"
     sample_rate: float = 1e4  #: controller rate in sampled mode [Hz]
+    # actuator limits (none in the paper; the authors' code: T in [0, 40], |tau_1,2| <= 2e-6)
+    thrust_min: float = -math.inf  #: [m/s^2]
+    thrust_max: float = math.inf  #: [m/s^2]
+    torque_max: float = math.inf  #: bound on |tau_1|, |tau_2| [N m]
+    yaw_torque_max: float = math.inf  #: bound on |tau_3| [N m]
     glyph_time: float = 0.5  #: Fig. 2(a): body glyphs drawn over [0, glyph_time] s
     extra: dict[str, Any] = field(default_factory=dict)  #: free-form notes saved with the results
 
@@ -103,6 +109,12 @@ class LissajousConfig:
             method=self.method,
             mode=self.mode,
             sample_rate=self.sample_rate,
+            limits=InputLimits(
+                thrust_min=self.thrust_min,
+                thrust_max=self.thrust_max,
+                torque_max=self.torque_max,
+                yaw_torque_max=self.yaw_torque_max,
+            ),
         )
 
     def initial_state(self) -> State:

@@ -65,7 +65,8 @@ void SimulationOptions::validate() const {
   if (max_steps <= 0) throw_invalid("options.max_steps must be > 0, got " + std::to_string(max_steps));
   require_nonnegative(max_step, "options.max_step");
   require_positive(sample_rate, "options.sample_rate");
-  require_positive(divergence_limit, "options.divergence_limit");
+  if (!(divergence_limit > 0.0))  // +inf: no limit
+    throw_invalid("options.divergence_limit must be > 0 (inf: no limit), got " + format_double(divergence_limit));
   for (std::size_t i = 0; i < output_times.size(); ++i) {
     const double t = output_times[i];
     if (!(std::isfinite(t) && t >= 0.0 && t <= t_final))

@@ -239,3 +239,45 @@ def test_input_limits_clip_what_reaches_the_plant():
     with pytest.raises(ValueError, match="options.limits.torque_max must be > 0"):
         vf.InputLimits(torque_max=0.0)
     assert vf.SimulationOptions(limits=lim).replace(rtol=1e-6).limits.thrust_max == 40.0
+
+
+def test_1000_s_of_hover_stays_on_so3_with_b_hat_in_Ib():
+    g = vf.Gains.paper(3.0)
+    c = vf.VcpController(P, g)
+    sim = vf.Simulator(P, c, "adaptive", vf.SetPoint([0.0, 0.0, 0.3]), vf.SimulationOptions(t_final=1000.0, output_dt=1.0))
+    x0 = vf.State(r=[0.01, -0.02, 0.3 - 4 * P.l], R=vf.axis_angle([0.3, 1, 0], 0.2), omega=[0.5, -0.3, 1.0])
+    res = sim.run(x0, g.b_lower)
+    assert res.success, res.message
+    assert len(res) == 1001
+    R = res.R
+    err = np.linalg.norm(np.einsum("nji,njk->nik", R, R) - np.eye(3), axis=(1, 2))
+    assert err.max() < 1e-12
+    assert np.abs(res.quaternion_norm - 1).max() < 1e-8  # the integrated quaternion, before normalisation
+    assert res.b_hat.min() >= g.b_lower and res.b_hat.max() <= g.b_upper
+    assert np.linalg.norm(res.xi[-1, :3]) < 1e-9  # the VCP sits on the set point
+    assert np.degrees(vf.tilt_angle(R[-1])) < 1e-6
+
+
+@pytest.mark.parametrize("method", ["adams", "bdf"])
+def test_a_non_finite_right_hand_side_is_reported_with_what_was_computed(method):
+    # A finite but absurd spin overflows the gyroscopic term: the right-hand side refuses the
+    # non-finite derivative, CVODE stops with its flag, and the result keeps the initial output.
+    c = vf.VcpController(P, vf.Gains.paper(3.0))
+    opts = vf.SimulationOptions(t_final=1.0, divergence_limit=float("inf"), method=method)
+    res = vf.Simulator(P, c, "pfl", vf.SetPoint(), opts).run(vf.State(omega=[1e160, 1e160, 0.0]))
+    assert not res.success
+    assert res.flag_name == "CV_RHSFUNC_FAIL" and res.flag < 0
+    assert res.message == "CVODE stopped at t = 0 with CV_RHSFUNC_FAIL: the right-hand side became non-finite at t = 0"
+    assert len(res) == 1 and res.t[0] == 0.0
+
+
+def test_too_much_work_keeps_the_trajectory_up_to_the_stop():
+    # PFL with a wrong drag model and no divergence limit: the state grows until CVODE runs out
+    # of steps; what it computed until then is returned.
+    s = vf.PaperScenario.make(3.0)
+    wrong = vf.VcpController(P.replace(b_w=0.4 * P.b_w), s.gains)
+    opts = vf.SimulationOptions(t_final=3.0, divergence_limit=float("inf"), max_steps=20000)
+    res = vf.Simulator(P, wrong, "pfl", s.reference, opts).run(s.x0)
+    assert not res.success and res.flag_name == "CV_TOO_MUCH_WORK"
+    assert len(res) > 500 and res.t_end < 3.0 and res.t[-1] == res.t_end
+    assert np.all(np.isfinite(res.r)) and np.abs(res.omega[-1]).max() > 1e4

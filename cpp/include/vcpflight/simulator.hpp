@@ -71,7 +71,7 @@ struct SimulationOptions {
   ControlMode mode = ControlMode::Continuous;
   double sample_rate = 1e4;         ///< controller rate [Hz] in sampled mode, > 0
   /// The run stops (success = false, flag CV_ROOT_RETURN, found by CVODE's rootfinding) when
-  /// |r| [m], |v| [m/s] or |omega| [rad/s] reaches this, > 0.
+  /// |r| [m], |v| [m/s] or |omega| [rad/s] reaches this, > 0 (+inf: never).
   double divergence_limit = 1e4;
   InputLimits limits;               ///< actuator limits (none by default, as in the paper)
 

@@ -26,6 +26,7 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(SUNDIALS REQUIRED)
+find_package(Threads REQUIRED)  # the thread pool of batch.cpp
 foreach(_t SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
   if(NOT TARGET ${_t})
     message(FATAL_ERROR "SUNDIALS was found (${SUNDIALS_DIR}) but has no target ${_t}")
@@ -47,6 +48,7 @@ configure_file(cpp/include/vcpflight/version.hpp.in ${PROJECT_BINARY_DIR}/genera
 
 add_library(vcpflight STATIC
   cpp/src/analysis.cpp
+  cpp/src/batch.cpp
   cpp/src/controller.cpp
   cpp/src/dynamics.cpp
   cpp/src/params.cpp
@@ -64,6 +66,7 @@ target_include_directories(vcpflight PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(vcpflight PUBLIC Eigen3::Eigen SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
                                        SUNDIALS::sunlinsoldense)
+target_link_libraries(vcpflight PUBLIC Threads::Threads)
 target_compile_features(vcpflight PUBLIC cxx_std_17)
 vcpflight_project_target(vcpflight)
 

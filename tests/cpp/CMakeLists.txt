@@ -3,6 +3,7 @@ include(GoogleTest)
 
 add_executable(vcpflight_tests
   test_analysis.cpp
+  test_batch.cpp
   test_controller.cpp
   test_dynamics.cpp
   test_riccati.cpp

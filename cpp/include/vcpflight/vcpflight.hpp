@@ -3,6 +3,7 @@
 /// Everything of vcpflight in one include.
 
 #include "vcpflight/analysis.hpp"
+#include "vcpflight/batch.hpp"
 #include "vcpflight/controller.hpp"
 #include "vcpflight/dynamics.hpp"
 #include "vcpflight/params.hpp"

@@ -1,0 +1,313 @@
+#include "vcpflight/batch.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <exception>
+#include <limits>
+#include <random>
+#include <system_error>
+#include <thread>
+#include <utility>
+
+#include "vcpflight/so3.hpp"
+#include "vcpflight/trajectory.hpp"
+#include "vcpflight/validation.hpp"
+
+namespace vcpflight {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// --- portable variates from the raw output of std::mt19937_64 (whose sequence the standard fixes)
+using Engine = std::mt19937_64;
+
+// uniform in [0, 1) with 53 random bits
+double uniform01(Engine& e) { return static_cast<double>(e() >> 11) * 0x1.0p-53; }
+
+// standard normal by the Box-Muller transform (cosine branch): two uniforms per normal
+double normal(Engine& e) {
+  const double u1 = 1.0 - uniform01(e);  // (0, 1]
+  const double u2 = uniform01(e);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+}
+
+// uniform in the ball |x| <= radius: a normalised Gaussian direction and radius * u^(1/3);
+// always draws 3 normals and 1 uniform, whatever the radius
+Vec3 uniform_ball(Engine& e, double radius) {
+  Vec3 d;
+  for (int i = 0; i < 3; ++i) d(i) = normal(e);
+  const double u = uniform01(e);
+  const double n = d.norm();
+  if (!(n > 0.0)) return Vec3::Zero();
+  return (radius * std::cbrt(u) / n) * d;
+}
+
+double thread_cpu_seconds() {
+#ifdef CLOCK_THREAD_CPUTIME_ID
+  timespec ts{};
+  if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) == 0) return static_cast<double>(ts.tv_sec) + 1e-9 * ts.tv_nsec;
+#endif
+  return kNaN;
+}
+
+// Calls f(i) for i = 0 .. n-1 on `threads` threads (the calling thread is one of them); each
+// worker takes the next index from a shared counter. f must not throw. If the system refuses
+// a thread, the work goes on with those already started.
+template <class F>
+void parallel_for(std::size_t n, int threads, F&& f) {
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t i = next.fetch_add(1); i < n; i = next.fetch_add(1)) f(i);
+  };
+  const std::size_t extra = std::min<std::size_t>(n, static_cast<std::size_t>(std::max(threads, 1))) - (n > 0 ? 1 : 0);
+  std::vector<std::thread> pool;
+  pool.reserve(extra);
+  for (std::size_t k = 0; k < extra; ++k) {
+    try {
+      pool.emplace_back(worker);
+    } catch (const std::system_error&) {
+      break;
+    }
+  }
+  worker();
+  for (auto& t : pool) t.join();
+}
+
+void require_angle_in(double value, double lo, double hi, const char* name, const char* rule) {
+  if (!(std::isfinite(value) && value > lo && value < hi))
+    throw_invalid(std::string(name) + " must be finite and in " + rule + " [rad], got " + format_double(value));
+}
+
+}  // namespace
+
+const char* outcome_name(Outcome outcome) {
+  switch (outcome) {
+    case Outcome::Upright: return "UPRIGHT";
+    case Outcome::Inverted: return "INVERTED";
+    case Outcome::NotSettled: return "NOT_SETTLED";
+    case Outcome::Failed: return "FAILED";
+  }
+  return "UNKNOWN";
+}
+
+void OutcomeCriteria::validate() const {
+  require_angle_in(upright_tilt, 0.0, M_PI / 2, "criteria.upright_tilt", "(0, pi/2)");
+  require_angle_in(inverted_tilt, M_PI / 2, M_PI, "criteria.inverted_tilt", "(pi/2, pi)");
+  require_positive(xi_tol, "criteria.xi_tol");
+  require_positive(omega_xy_tol, "criteria.omega_xy_tol");
+  require_angle_in(settle_tilt, 0.0, M_PI, "criteria.settle_tilt", "(0, pi)");
+}
+
+SimulationOptions RegulationStudy::default_options() {
+  SimulationOptions o;
+  o.t_final = 20.0;
+  o.output_dt = 0.01;
+  o.rtol = 1e-6;
+  o.atol = 1e-9;
+  return o;
+}
+
+void RegulationStudy::validate() const {
+  plant.validate();
+  gains.validate();
+  require_finite(set_point, "study.set_point");
+  require_finite(vcp_offset, "study.vcp_offset");
+  require_nonnegative(v_max, "study.v_max");
+  require_nonnegative(omega_max, "study.omega_max");
+  if (b_hat0 != 0.0) {
+    require_positive(b_hat0, "study.b_hat0 (0 selects the lower end of I_b)");
+    if (kind == ControllerKind::Adaptive && (b_hat0 < gains.b_lower || b_hat0 > gains.b_upper))
+      throw_invalid("study.b_hat0 must lie in I_b = [" + format_double(gains.b_lower) + ", " +
+                    format_double(gains.b_upper) + "] (or be 0 for the lower end), got " + format_double(b_hat0));
+  }
+  options.validate();
+  criteria.validate();
+}
+
+std::uint64_t sample_seed(std::uint64_t seed, std::int64_t index) {
+  if (index < 0) throw_invalid("index must be >= 0, got " + std::to_string(index));
+  // splitmix64's finaliser is a bijection of 64-bit words; the seed is mixed first so that
+  // seeds s and s + 1 do not give overlapping index sequences.
+  auto mix = [](std::uint64_t z) {
+    z += 0x9E3779B97F4A7C15ULL;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+  };
+  return mix(mix(seed) ^ static_cast<std::uint64_t>(index));
+}
+
+double regulation_set_distance(const VehicleParams& p, double alpha, const Vec3& phi0, const State& x,
+                               bool inverted) {
+  const double half_tilt = 0.5 * tilt_angle(x.R);
+  const double s = inverted ? std::cos(half_tilt) : std::sin(half_tilt);
+  const Vec3 r_e = phi0 + (inverted ? 1.0 : -1.0) * (1.0 + alpha) * p.l * Vec3::UnitZ();
+  return std::sqrt((x.r - r_e).squaredNorm() + x.v.squaredNorm() + x.omega.squaredNorm() + 8.0 * s * s);
+}
+
+// ---------------------------------------------------------------------------------------
+
+namespace {
+const RegulationStudy& validated(const RegulationStudy& s) {
+  s.validate();
+  return s;
+}
+}  // namespace
+
+BatchRunner::BatchRunner(RegulationStudy study)
+    : study_(validated(study)),
+      controller_(study_.plant, study_.gains),
+      simulator_(study_.plant, controller_, study_.kind, SetPoint{study_.set_point}, study_.options) {}
+
+int BatchRunner::resolve_threads(int threads) {
+  if (threads < 0) throw_invalid("threads must be >= 0 (0: the hardware concurrency), got " + std::to_string(threads));
+  if (threads > 0) return threads;
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+}
+
+InitialCondition BatchRunner::make_initial_condition(const Mat3& R, const Vec3& v, const Vec3& omega,
+                                                     double b_hat0) const {
+  InitialCondition ic;
+  ic.x0.R = R;
+  ic.x0.v = v;
+  ic.x0.omega = omega;
+  ic.x0.r = study_.set_point + study_.vcp_offset - controller_.transform().gamma() * (R * study_.plant.r_w());
+  if (study_.kind == ControllerKind::Pfl)
+    ic.b_hat0 = study_.plant.b_w;
+  else if (b_hat0 >= 0.0)
+    ic.b_hat0 = b_hat0;
+  else
+    ic.b_hat0 = study_.b_hat0 != 0.0 ? study_.b_hat0 : study_.gains.b_lower;
+  return ic;
+}
+
+InitialCondition BatchRunner::initial_condition(std::int64_t index) const {
+  const std::uint64_t seed = sample_seed(study_.seed, index);
+  Engine e(seed);
+  Vec4 q;
+  for (int i = 0; i < 4; ++i) q(i) = normal(e);
+  if (!(q.norm() > 0.0)) q = Vec4(1.0, 0.0, 0.0, 0.0);
+  const Mat3 R = quat_to_rot(q);
+  const Vec3 v = uniform_ball(e, study_.v_max);
+  const Vec3 omega = uniform_ball(e, study_.omega_max);
+  const double u = uniform01(e);
+  const double b = study_.random_b_hat ? study_.gains.b_lower + u * (study_.gains.b_upper - study_.gains.b_lower) : -1.0;
+  InitialCondition ic = make_initial_condition(R, v, omega, b);
+  ic.seed = seed;
+  return ic;
+}
+
+RunSummary BatchRunner::run_one(const InitialCondition& ic, std::int64_t index) const {
+  const double cpu0 = thread_cpu_seconds();
+  const auto wall0 = std::chrono::steady_clock::now();
+  RunSummary s;
+  s.index = index;
+  s.seed = ic.seed;
+  const Reference ref = SetPoint{study_.set_point}.at(0.0);
+  const double alpha = study_.gains.alpha;
+  s.tilt0 = tilt_angle(ic.x0.R);
+  s.thrust_axis0 = ic.x0.R.col(2);
+  s.v0 = ic.x0.v.norm();
+  s.omega0 = ic.x0.omega.norm();
+  s.b_hat0 = study_.kind == ControllerKind::Pfl ? study_.plant.b_w : ic.b_hat0;  // what the simulator uses
+  s.xi0 = controller_.xi(ic.x0, ref).norm();
+  s.dist_up0 = regulation_set_distance(study_.plant, alpha, study_.set_point, ic.x0, false);
+  s.dist_inv0 = regulation_set_distance(study_.plant, alpha, study_.set_point, ic.x0, true);
+  s.settle_time = kNaN;
+  try {
+    const SimulationResult res = simulator_.run(ic.x0, ic.b_hat0);
+    s.steps = res.stats.steps;
+    s.rhs_evaluations = res.stats.rhs_evaluations;
+    s.t_end = res.t_end;
+    s.flag_name = res.flag_name;
+    s.message = res.message;
+    if (!res.x.empty()) {
+      // settle time: the output after the last one with tilt >= settle_tilt
+      const OutcomeCriteria& c = study_.criteria;
+      std::size_t last_above = res.x.size();  // none
+      for (std::size_t i = 0; i < res.x.size(); ++i) {
+        const double tilt = tilt_angle(res.x[i].R);
+        s.max_tilt = std::max(s.max_tilt, tilt);
+        if (!(tilt < c.settle_tilt)) last_above = i;
+      }
+      const State& xf = res.x.back();
+      s.tilt_final = tilt_angle(xf.R);
+      s.xi_final = res.xi.back().norm();
+      s.omega_xy_final = xf.omega.head<2>().norm();
+      s.omega_final = xf.omega.norm();
+      s.dist_up_final = regulation_set_distance(study_.plant, alpha, study_.set_point, xf, false);
+      s.dist_inv_final = regulation_set_distance(study_.plant, alpha, study_.set_point, xf, true);
+      s.b_hat_final = res.b_hat.back();
+      if (!res.success) {
+        s.outcome = Outcome::Failed;
+      } else {
+        if (last_above == res.x.size())
+          s.settle_time = res.t.front();
+        else if (last_above + 1 < res.x.size())
+          s.settle_time = res.t[last_above + 1];
+        const bool still = s.xi_final < c.xi_tol && s.omega_xy_final < c.omega_xy_tol;
+        if (still && s.tilt_final < c.upright_tilt)
+          s.outcome = Outcome::Upright;
+        else if (still && s.tilt_final > c.inverted_tilt)
+          s.outcome = Outcome::Inverted;
+        else
+          s.outcome = Outcome::NotSettled;
+      }
+    } else {
+      s.outcome = Outcome::Failed;
+      if (res.success) s.message = "the simulation returned no output";
+    }
+  } catch (const std::exception& ex) {
+    s.outcome = Outcome::Failed;
+    s.flag_name = "EXCEPTION";
+    s.message = std::string("the simulator raised: ") + ex.what();
+  }
+  s.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  s.cpu_time = thread_cpu_seconds() - cpu0;
+  return s;
+}
+
+std::vector<RunSummary> BatchRunner::run_range(std::int64_t start, std::int64_t count, int threads) const {
+  if (start < 0) throw_invalid("start must be >= 0, got " + std::to_string(start));
+  if (count < 0) throw_invalid("count must be >= 0, got " + std::to_string(count));
+  if (count > std::numeric_limits<std::int64_t>::max() - start)
+    throw_invalid("start + count must fit in a signed 64-bit index, got start = " + std::to_string(start) +
+                  " and count = " + std::to_string(count));
+  std::vector<std::int64_t> indices(static_cast<std::size_t>(count));
+  for (std::int64_t k = 0; k < count; ++k) indices[static_cast<std::size_t>(k)] = start + k;
+  return run_indices(indices, threads);
+}
+
+std::vector<RunSummary> BatchRunner::run_indices(const std::vector<std::int64_t>& indices, int threads) const {
+  const int n_threads = resolve_threads(threads);
+  for (std::size_t k = 0; k < indices.size(); ++k)
+    if (indices[k] < 0)
+      throw_invalid("indices must be >= 0, got " + std::to_string(indices[k]) + " at position " + std::to_string(k));
+  std::vector<RunSummary> out(indices.size());
+  parallel_for(indices.size(), n_threads, [&](std::size_t k) { out[k] = run_one(initial_condition(indices[k]), indices[k]); });
+  return out;
+}
+
+std::vector<RunSummary> BatchRunner::run_initial_conditions(const std::vector<InitialCondition>& ics, int threads) const {
+  const int n_threads = resolve_threads(threads);
+  for (std::size_t k = 0; k < ics.size(); ++k) {
+    const std::string name = "initial_conditions[" + std::to_string(k) + "]";
+    ics[k].x0.validate((name + ".x0").c_str());
+    if (study_.kind == ControllerKind::Adaptive) {
+      const double b = ics[k].b_hat0;
+      if (!(std::isfinite(b) && b >= study_.gains.b_lower && b <= study_.gains.b_upper))
+        throw_invalid(name + ".b_hat0 must lie in I_b = [" + format_double(study_.gains.b_lower) + ", " +
+                      format_double(study_.gains.b_upper) + "], got " + format_double(b));
+    }
+  }
+  std::vector<RunSummary> out(ics.size());
+  parallel_for(ics.size(), n_threads,
+               [&](std::size_t k) { out[k] = run_one(ics[k], static_cast<std::int64_t>(k)); });
+  return out;
+}
+
+}  // namespace vcpflight

@@ -2,6 +2,7 @@ find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.12 CONFIG REQUIRED)
 
 pybind11_add_module(_core MODULE
+  bind_batch.cpp
   bind_control.cpp
   bind_core.cpp
   bind_sim.cpp

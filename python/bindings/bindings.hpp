@@ -6,4 +6,5 @@ namespace vcpflight::bindings {
 void bind_core(pybind11::module_& m);     // so3, params, dynamics, VCP coordinates
 void bind_control(pybind11::module_& m);  // Riccati, controllers, analysis
 void bind_sim(pybind11::module_& m);      // references, simulator
+void bind_batch(pybind11::module_& m);    // Monte Carlo regulation study (Theorems 7, 8)
 }  // namespace vcpflight::bindings

@@ -13,4 +13,5 @@ PYBIND11_MODULE(_core, m) {
   vcpflight::bindings::bind_core(m);
   vcpflight::bindings::bind_control(m);
   vcpflight::bindings::bind_sim(m);
+  vcpflight::bindings::bind_batch(m);
 }

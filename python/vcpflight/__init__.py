@@ -13,6 +13,7 @@ matrices; quaternions are (w, x, y, z).
 
 from ._core import (
     AdaptiveOutput,
+    BatchRunner,
     CareResult,
     Gains,
     LqrResult,
@@ -49,6 +50,7 @@ from ._core import (
     lyapunov_V,
     lyapunov_V_dot,
     orthonormality_error,
+    outcome_names,
     paper_Q_c,
     paper_R_c,
     plant_derivative,
@@ -56,8 +58,10 @@ from ._core import (
     quat_derivative,
     quat_multiply,
     quat_to_rot,
+    regulation_set_distance,
     rot_to_quat,
     rotation_distance,
+    sample_seed,
     solve_care,
     state_distance,
     tilt_angle,
@@ -71,8 +75,12 @@ from ._core import (
 
 from .results import Trajectory
 
+OUTCOMES = outcome_names()  #: outcome names of the Monte Carlo study, by code (batch.hpp)
+
 __all__ = [
+    "OUTCOMES",
     "AdaptiveOutput",
+    "BatchRunner",
     "CareResult",
     "Gains",
     "LqrResult",
@@ -110,6 +118,7 @@ __all__ = [
     "lyapunov_V_dot",
     "lyapunov_nu",
     "orthonormality_error",
+    "outcome_names",
     "paper_Q_c",
     "paper_R_c",
     "plant_derivative",
@@ -117,8 +126,10 @@ __all__ = [
     "quat_derivative",
     "quat_multiply",
     "quat_to_rot",
+    "regulation_set_distance",
     "rot_to_quat",
     "rotation_distance",
+    "sample_seed",
     "solve_care",
     "state_distance",
     "tilt_angle",

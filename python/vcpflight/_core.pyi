@@ -395,3 +395,57 @@ class PaperScenario:
     b_hat0: float
     def simulator(self) -> Simulator: ...
     def run(self) -> SimulationResult: ...
+
+# --- Monte Carlo regulation study (batch.hpp; Theorems 7, 8) ---------------------------------
+def outcome_names() -> tuple[str, str, str, str]: ...
+def sample_seed(seed: int, index: int) -> int: ...
+def regulation_set_distance(
+    params: VehicleParams, alpha: float, phi0: ArrayLike, x: State, inverted: bool = False
+) -> float: ...
+
+class BatchRunner:
+    def __init__(
+        self,
+        plant: VehicleParams | None = None,
+        gains: Gains | None = None,
+        kind: Literal["adaptive", "pfl"] = "adaptive",
+        *,
+        set_point: ArrayLike | None = None,
+        vcp_offset: ArrayLike | None = None,
+        v_max: float = 0.0,
+        omega_max: float = 0.0,
+        random_b_hat: bool = False,
+        b_hat0: float | None = None,
+        seed: int = 0,
+        options: SimulationOptions | None = None,
+        upright_tilt: float = ...,
+        inverted_tilt: float = ...,
+        xi_tol: float = 1e-3,
+        omega_xy_tol: float = 0.1,
+        settle_tilt: float = ...,
+    ) -> None: ...
+    @staticmethod
+    def default_options() -> SimulationOptions: ...
+    @staticmethod
+    def resolve_threads(threads: int) -> int: ...
+    plant: VehicleParams
+    gains: Gains
+    kind: str
+    controller: VcpController
+    set_point: Array
+    vcp_offset: Array
+    v_max: float
+    omega_max: float
+    random_b_hat: bool
+    seed: int
+    options: SimulationOptions
+    criteria: dict[str, float]
+    def initial_condition(self, index: int) -> tuple[State, float, int]: ...
+    def make_initial_condition(
+        self, R: ArrayLike, v: ArrayLike | None = None, omega: ArrayLike | None = None, b_hat0: float | None = None
+    ) -> tuple[State, float, int]: ...
+    def run_range(self, start: int, count: int, threads: int = 0) -> dict[str, Any]: ...
+    def run_indices(self, indices: list[int], threads: int = 0) -> dict[str, Any]: ...
+    def run_initial_conditions(
+        self, states: list[State], b_hat0: ArrayLike | None = None, threads: int = 0
+    ) -> dict[str, Any]: ...

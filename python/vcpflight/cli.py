@@ -5,6 +5,10 @@ Subcommands:
 ``lissajous``
     The paper's section 7.2 experiment (Fig. 2): VCP tracking of the Lissajous curve for
     each k_c, with figures, a summary table (JSON, CSV) and the trajectories (.npz).
+``basin``
+    Almost-global stability checked by Monte Carlo (Theorems 7 and 8): regulation runs from
+    attitudes uniform on SO(3), with the outcome table (.npz, CSV, Parquet), a summary and
+    figures; on the local C++ thread pool or a Dask cluster.
 ``design``
     The gain design of sections 5.1 and 7.1 for the paper's RoboBee: LQR gain, closed-loop
     eigenvalues, the Lemma 2 / Theorem 8 bound and k_p, for each k_c given.
@@ -70,6 +74,113 @@ def _cmd_lissajous(args: argparse.Namespace) -> int:
     paths = write_lissajous_outputs(results, config, args.out, plots=not args.no_plots)
     print(f"wrote {len(paths)} files to {args.out}")
     return 0 if all(t.success for t in results.values()) else 1
+
+
+def _int_at_least(lower: int):
+    """An argparse type: an integer >= lower."""
+
+    def parse(text: str) -> int:
+        value = int(text)
+        if value < lower:
+            raise argparse.ArgumentTypeError(f"must be an integer >= {lower}, got {text}")
+        return value
+
+    parse.__name__ = f"integer >= {lower}"
+    return parse
+
+
+def _cmd_basin(args: argparse.Namespace) -> int:
+    from .experiments.basin import BasinConfig, run_basin
+
+    names = {f.name for f in fields(BasinConfig)}
+    config = BasinConfig(**{k: v for k, v in vars(args).items() if k in names})
+    config.runner()  # bad parameters fail here, before any cluster is contacted
+    result = run_basin(config, client=args.scheduler, progress=not args.no_progress)
+    print(result.format_summary())
+    paths = result.save(args.out)
+    if not args.no_plots:
+        import matplotlib
+
+        matplotlib.use("Agg")  # files only, no screen
+        from .basin_plots import basin_figures
+
+        paths.update(basin_figures({config.controller: result}, args.out))
+    print(f"wrote {len(paths)} files to {args.out}")
+    return 0
+
+
+def _add_basin_parser(sub: argparse._SubParsersAction) -> None:
+    from .experiments.basin import BasinConfig
+
+    d = BasinConfig()
+    p = sub.add_parser(
+        "basin",
+        help="almost-global stability by Monte Carlo (Theorems 7, 8): outcome table, summary, figures",
+        description="Regulation of the VCP to a set point from N initial attitudes uniform on SO(3) (optionally "
+        "random v, omega and b_hat(0)), by the PFL controller (15) (Theorem 7) or the adaptive controller (30)-(31) "
+        "(Theorem 8). Each run is classified UPRIGHT / INVERTED / NOT_SETTLED / FAILED at t_final; writes basin.npz, "
+        "basin.csv, basin.parquet (with pyarrow), summary.json, config.json and the figures to --out, and prints "
+        "the counts, the fraction upright with its 95%% Wilson interval, settle times and runs/s. Sample i depends "
+        "only on (seed, i): the table is the same for any --threads, --chunk-size or --scheduler. SI units.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    p.add_argument("--samples", type=_int_at_least(1), default=d.samples, help="number of runs N")
+    p.add_argument("--tf", "--t-final", dest="t_final", type=_positive_float, default=d.t_final,
+                   help="duration of each run [s]")
+    p.add_argument("--controller", choices=["adaptive", "pfl"], default=d.controller,
+                   help="adaptive: (30)-(31), b_w in I_b (Theorem 8); pfl: (15), b_w known (Theorem 7)")
+    p.add_argument("--out", type=Path, default=Path("results/basin"), help="output folder")
+    p.add_argument("--seed", type=_int_at_least(0), default=d.seed, help="master seed of the per-sample generators")
+    p.add_argument("--threads", type=_int_at_least(0), default=d.threads,
+                   help="local C++ threads (0: all cores); ignored with --scheduler (one per Dask task)")
+    p.add_argument("--chunk-size", type=_int_at_least(1), default=d.chunk_size,
+                   help="sample indices per chunk (a progress step; a Dask task)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="Dask scheduler address (e.g. tcp://host:8786): run the chunks on that cluster")
+    p.add_argument("--no-plots", action="store_true", help="write the tables only")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    g = p.add_argument_group("initial conditions")
+    g.add_argument("--v-max", type=_nonnegative_float, default=d.v_max,
+                   help="v(0) uniform in the ball |v| <= V_MAX [m/s]")
+    g.add_argument("--omega-max", type=_nonnegative_float, default=d.omega_max,
+                   help="omega(0) uniform in the ball |omega| <= OMEGA_MAX [rad/s]")
+    g.add_argument("--random-b-hat", action="store_true", help="b_hat(0) uniform in I_b (adaptive) [N s/m]")
+    g.add_argument("--b-hat0", type=_positive_float, default=d.b_hat0,
+                   help="fixed b_hat(0) [N s/m] (default: the lower end of I_b)")
+    g.add_argument("--set-point", type=float, nargs=3, default=list(d.set_point), metavar=("X", "Y", "Z"),
+                   help="VCP set point phi0 [m]")
+    g.add_argument("--vcp-offset", type=float, nargs=3, default=list(d.vcp_offset), metavar=("X", "Y", "Z"),
+                   help="where the VCP starts relative to the set point, eta1(0) - phi0 [m]")
+    g = p.add_argument_group("vehicle and gains")
+    g.add_argument("--plant", choices=["robobee", "fuller2014"], default=d.plant, help="vehicle parameter set")
+    g.add_argument("--alpha", type=_positive_float, default=d.alpha, help="VCP gain alpha [-]")
+    g.add_argument("--k-c", type=_nonnegative_float, default=d.k_c, help="eigenvalue shift k_c [1/s]")
+    g.add_argument("--Gamma", type=_positive_float, default=d.Gamma,
+                   help="adaptation gain [kg^2] (the paper's 0.3 is in mg-m-s units: 0.3e-12 in SI)")
+    g.add_argument("--k-w", type=_nonnegative_float, default=d.k_w, help="yaw damping k_w [N m s]")
+    g.add_argument("--b-lower-factor", type=_positive_float, default=d.b_lower_factor,
+                   help="lower end of I_b as a multiple of the plant's b_w")
+    g.add_argument("--b-upper-factor", type=_positive_float, default=d.b_upper_factor,
+                   help="upper end of I_b as a multiple of the plant's b_w")
+    g = p.add_argument_group("integration")
+    g.add_argument("--output-dt", type=_positive_float, default=d.output_dt,
+                   help="output spacing [s]: settling is judged on this grid")
+    g.add_argument("--rtol", type=_positive_float, default=d.rtol, help="CVODE relative tolerance")
+    g.add_argument("--atol", type=_positive_float, default=d.atol, help="CVODE absolute tolerance (SI state units)")
+    g.add_argument("--method", choices=["adams", "bdf"], default=d.method, help="CVODE method")
+    g.add_argument("--max-steps", type=_int_at_least(1), default=d.max_steps, help="CVODE steps allowed between outputs")
+    g = p.add_argument_group("outcome criteria at t_final")
+    g.add_argument("--upright-tilt-deg", type=_positive_float, default=d.upright_tilt_deg,
+                   help="UPRIGHT: tilt below this [deg]")
+    g.add_argument("--inverted-tilt-deg", type=_positive_float, default=d.inverted_tilt_deg,
+                   help="INVERTED: tilt above this [deg]")
+    g.add_argument("--settle-tilt-deg", type=_positive_float, default=d.settle_tilt_deg,
+                   help="settle time: the tilt stays below this from then on [deg]")
+    g.add_argument("--xi-tol", type=_positive_float, default=d.xi_tol,
+                   help="UPRIGHT/INVERTED: |xi| = |(eta1 - phi0, eta2)| below this [m, m/s]")
+    g.add_argument("--omega-xy-tol", type=_positive_float, default=d.omega_xy_tol,
+                   help="UPRIGHT/INVERTED: |(omega_1, omega_2)| below this [rad/s]")
+    p.set_defaults(func=_cmd_basin)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -147,6 +258,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     design.add_argument("--out", type=Path, default=None, help="folder for design.json (default: print only)")
     design.set_defaults(func=_cmd_design)
+    _add_basin_parser(sub)
     return parser
 
 

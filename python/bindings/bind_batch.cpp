@@ -1,0 +1,247 @@
+// Bindings of batch.hpp: the Monte Carlo regulation study of Theorems 7 and 8. Conversion
+// only; the batch runs with the GIL released.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "vcpflight/batch.hpp"
+#include "vcpflight/validation.hpp"
+
+namespace vcpflight::bindings {
+
+namespace {
+
+ControllerKind kind_of(const std::string& kind) {
+  if (kind == "pfl") return ControllerKind::Pfl;
+  if (kind == "adaptive") return ControllerKind::Adaptive;
+  throw InvalidArgument("kind must be one of 'pfl', 'adaptive', got '" + kind + "'");
+}
+
+// One field of every summary as a (n,) array.
+template <class T, class M>
+py::array_t<T> column(const std::vector<RunSummary>& rows, M RunSummary::*field) {
+  py::array_t<T> out(static_cast<py::ssize_t>(rows.size()));
+  T* d = out.mutable_data();
+  for (std::size_t i = 0; i < rows.size(); ++i) d[i] = static_cast<T>(rows[i].*field);
+  return out;
+}
+
+// The summaries as columns: {name: (n,) array} (thrust_axis0: (n, 3); outcome: its code, an index
+// into outcome_names(); flag_name, message: lists of str).
+py::dict columns(const std::vector<RunSummary>& rows) {
+  py::dict c;
+  c["index"] = column<std::int64_t>(rows, &RunSummary::index);
+  c["seed"] = column<std::uint64_t>(rows, &RunSummary::seed);
+  c["outcome"] = column<std::int8_t>(rows, &RunSummary::outcome);
+  c["steps"] = column<std::int64_t>(rows, &RunSummary::steps);
+  c["rhs_evaluations"] = column<std::int64_t>(rows, &RunSummary::rhs_evaluations);
+  using D = double RunSummary::*;
+  for (const auto& [name, field] :
+       {std::pair<const char*, D>{"tilt0", &RunSummary::tilt0}, {"v0", &RunSummary::v0},
+        {"omega0", &RunSummary::omega0}, {"b_hat0", &RunSummary::b_hat0}, {"xi0", &RunSummary::xi0},
+        {"dist_up0", &RunSummary::dist_up0}, {"dist_inv0", &RunSummary::dist_inv0},
+        {"settle_time", &RunSummary::settle_time}, {"tilt_final", &RunSummary::tilt_final},
+        {"max_tilt", &RunSummary::max_tilt}, {"xi_final", &RunSummary::xi_final},
+        {"omega_xy_final", &RunSummary::omega_xy_final}, {"omega_final", &RunSummary::omega_final},
+        {"dist_up_final", &RunSummary::dist_up_final}, {"dist_inv_final", &RunSummary::dist_inv_final},
+        {"b_hat_final", &RunSummary::b_hat_final}, {"t_end", &RunSummary::t_end},
+        {"wall_time", &RunSummary::wall_time}, {"cpu_time", &RunSummary::cpu_time}})
+    c[name] = column<double>(rows, field);
+  py::array_t<double> axis({static_cast<py::ssize_t>(rows.size()), py::ssize_t{3}});
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (int j = 0; j < 3; ++j) axis.mutable_at(i, j) = rows[i].thrust_axis0(j);
+  c["thrust_axis0"] = axis;
+  py::list flags, messages;
+  for (const RunSummary& r : rows) {
+    flags.append(r.flag_name);
+    messages.append(r.message);
+  }
+  c["flag_name"] = flags;
+  c["message"] = messages;
+  return c;
+}
+
+py::tuple initial_condition_tuple(const InitialCondition& ic) { return py::make_tuple(ic.x0, ic.b_hat0, ic.seed); }
+
+}  // namespace
+
+void bind_batch(py::module_& m) {
+  m.def("outcome_names", [] {
+        py::list names;
+        for (Outcome o : {Outcome::Upright, Outcome::Inverted, Outcome::NotSettled, Outcome::Failed})
+          names.append(outcome_name(o));
+        return py::tuple(names);
+      },
+      "('UPRIGHT', 'INVERTED', 'NOT_SETTLED', 'FAILED'): the outcome of code k is the k-th name.");
+
+  m.def("sample_seed", &sample_seed, py::arg("seed"), py::arg("index"),
+        "The seed of sample `index` (>= 0) of a study with master seed `seed`: a bijective 64-bit mix, so\n"
+        "distinct indices get distinct seeds.");
+  m.def("regulation_set_distance",
+        [](const VehicleParams& p, double alpha, py::handle phi0, const State& x, bool inverted) {
+          p.validate();
+          require_positive(alpha, "alpha");
+          x.validate("x");
+          const Vec3 phi = to_vec3(phi0, "phi0");
+          require_finite(phi, "phi0");
+          return regulation_set_distance(p, alpha, phi, x, inverted);
+        },
+        py::arg("params"), py::arg("alpha"), py::arg("phi0"), py::arg("x"), py::arg("inverted") = false,
+        "Eq. (8) from x to M_up (21) (inverted=False) or M_inv (22) of the regulation to the set point phi0 [m]:\n"
+        "sqrt(|r - r_e|^2 + |v|^2 + |omega|^2 + 8 sin^2(tilt/2)) with r_e = phi0 - gamma l e3 (M_up), or with\n"
+        "8 cos^2(tilt/2) and r_e = phi0 + gamma l e3 (M_inv); the infimum over the free yaw in closed form.");
+
+  const RegulationStudy d;
+  py::class_<BatchRunner>(m, "BatchRunner",
+                          "Monte Carlo regulation study of Theorems 7 (PFL (15)) and 8 (adaptive (30)-(31)): runs\n"
+                          "from random initial conditions (attitudes uniform on SO(3)) to the VCP set point, on a C++\n"
+                          "thread pool, keeping a few scalars per run. Sample i depends only on (seed, i). SI units,\n"
+                          "angles in rad. Immutable.")
+      .def(py::init([](const VehicleParams* plant, const Gains* gains, const std::string& kind, py::handle set_point,
+                       py::handle vcp_offset, double v_max, double omega_max, bool random_b_hat,
+                       std::optional<double> b_hat0, std::uint64_t seed, const SimulationOptions* options,
+                       double upright_tilt, double inverted_tilt, double xi_tol, double omega_xy_tol,
+                       double settle_tilt) {
+             RegulationStudy s;
+             if (plant) s.plant = *plant;
+             if (gains) s.gains = *gains;
+             s.kind = kind_of(kind);
+             if (!set_point.is_none()) s.set_point = to_vec3(set_point, "set_point");
+             if (!vcp_offset.is_none()) s.vcp_offset = to_vec3(vcp_offset, "vcp_offset");
+             s.v_max = v_max;
+             s.omega_max = omega_max;
+             s.random_b_hat = random_b_hat;
+             s.b_hat0 = b_hat0 ? *b_hat0 : 0.0;
+             if (b_hat0) require_positive(*b_hat0, "b_hat0");
+             s.seed = seed;
+             if (options) s.options = *options;
+             s.criteria.upright_tilt = upright_tilt;
+             s.criteria.inverted_tilt = inverted_tilt;
+             s.criteria.xi_tol = xi_tol;
+             s.criteria.omega_xy_tol = omega_xy_tol;
+             s.criteria.settle_tilt = settle_tilt;
+             return BatchRunner(s);
+           }),
+           py::arg("plant") = nullptr, py::arg("gains") = nullptr, py::arg("kind") = "adaptive", py::kw_only(),
+           py::arg("set_point") = py::none(), py::arg("vcp_offset") = py::none(), py::arg("v_max") = d.v_max,
+           py::arg("omega_max") = d.omega_max, py::arg("random_b_hat") = d.random_b_hat,
+           py::arg("b_hat0") = py::none(), py::arg("seed") = d.seed, py::arg("options") = nullptr,
+           py::arg("upright_tilt") = d.criteria.upright_tilt, py::arg("inverted_tilt") = d.criteria.inverted_tilt,
+           py::arg("xi_tol") = d.criteria.xi_tol, py::arg("omega_xy_tol") = d.criteria.omega_xy_tol,
+           py::arg("settle_tilt") = d.criteria.settle_tilt,
+           "plant: the vehicle, also the controller's model (default RoboBee); gains (default: the paper's, k_c = 0);\n"
+           "kind: 'adaptive' ((30)-(31)) or 'pfl' ((15), b_w known); set_point phi0 [m] (default 0); vcp_offset:\n"
+           "eta1(0) - phi0 [m] (default 0); v_max [m/s], omega_max [rad/s] >= 0: v(0), omega(0) uniform in balls;\n"
+           "random_b_hat: b_hat(0) uniform in I_b, else b_hat0 [N s/m] (None: the lower end of I_b); seed: the\n"
+           "master seed; options: SimulationOptions (None: default_options()); outcome criteria at t_final:\n"
+           "upright_tilt [rad] in (0, pi/2), inverted_tilt [rad] in (pi/2, pi), xi_tol on |xi| [m, m/s],\n"
+           "omega_xy_tol on |(omega_1, omega_2)| [rad/s], settle_tilt [rad] in (0, pi) for the settle time.")
+      .def_static("default_options", &RegulationStudy::default_options,
+                  "t_final = 20 s, output_dt = 0.01 s, Adams, rtol = 1e-6, atol = 1e-9.")
+      .def_static("resolve_threads", &BatchRunner::resolve_threads, py::arg("threads"),
+                  "The thread count `threads` stands for (0: the hardware concurrency).")
+      .def_property_readonly("plant", [](const BatchRunner& b) { return b.study().plant; })
+      .def_property_readonly("gains", [](const BatchRunner& b) { return b.study().gains; })
+      .def_property_readonly("kind", [](const BatchRunner& b) {
+        return b.study().kind == ControllerKind::Pfl ? "pfl" : "adaptive";
+      })
+      .def_property_readonly("controller", &BatchRunner::controller)
+      .def_property_readonly("set_point", [](const BatchRunner& b) { return b.study().set_point; })
+      .def_property_readonly("vcp_offset", [](const BatchRunner& b) { return b.study().vcp_offset; })
+      .def_property_readonly("v_max", [](const BatchRunner& b) { return b.study().v_max; })
+      .def_property_readonly("omega_max", [](const BatchRunner& b) { return b.study().omega_max; })
+      .def_property_readonly("random_b_hat", [](const BatchRunner& b) { return b.study().random_b_hat; })
+      .def_property_readonly("seed", [](const BatchRunner& b) { return b.study().seed; })
+      .def_property_readonly("options", [](const BatchRunner& b) { return b.study().options; })
+      .def_property_readonly("criteria", [](const BatchRunner& b) {
+        const OutcomeCriteria& c = b.study().criteria;
+        py::dict out;
+        out["upright_tilt"] = c.upright_tilt;
+        out["inverted_tilt"] = c.inverted_tilt;
+        out["xi_tol"] = c.xi_tol;
+        out["omega_xy_tol"] = c.omega_xy_tol;
+        out["settle_tilt"] = c.settle_tilt;
+        return out;
+      })
+      .def("initial_condition",
+           [](const BatchRunner& b, std::int64_t index) { return initial_condition_tuple(b.initial_condition(index)); },
+           py::arg("index"), "(State, b_hat0, seed) of sample `index` (>= 0).")
+      .def("make_initial_condition",
+           [](const BatchRunner& b, py::handle R, py::handle v, py::handle omega, std::optional<double> b_hat0) {
+             const Mat3 RR = to_mat3(R, "R");
+             require_rotation(RR, "R");
+             const Vec3 vv = v.is_none() ? Vec3::Zero() : to_vec3(v, "v");
+             const Vec3 ww = omega.is_none() ? Vec3::Zero() : to_vec3(omega, "omega");
+             require_finite(vv, "v");
+             require_finite(ww, "omega");
+             if (b_hat0) require_positive(*b_hat0, "b_hat0");
+             return initial_condition_tuple(b.make_initial_condition(RR, vv, ww, b_hat0 ? *b_hat0 : -1.0));
+           },
+           py::arg("R"), py::arg("v") = py::none(), py::arg("omega") = py::none(), py::arg("b_hat0") = py::none(),
+           "(State, b_hat0, seed = 0) with the VCP at set_point + vcp_offset for this attitude, v [m/s] and\n"
+           "omega [rad/s] (default 0); b_hat0 None: the study's.")
+      .def("run_range",
+           [](const BatchRunner& b, std::int64_t start, std::int64_t count, int threads) {
+             std::vector<RunSummary> rows;
+             {
+               py::gil_scoped_release release;
+               rows = b.run_range(start, count, threads);
+             }
+             return columns(rows);
+           },
+           py::arg("start"), py::arg("count"), py::arg("threads") = 0,
+           "Samples start .. start + count - 1 on `threads` threads (0: all cores), GIL released. Returns the\n"
+           "summaries as columns {name: array}, in index order (see RunSummary in batch.hpp; SI, angles in rad,\n"
+           "outcome as its code: index into outcome_names()).")
+      .def("run_indices",
+           [](const BatchRunner& b, const std::vector<std::int64_t>& indices, int threads) {
+             std::vector<RunSummary> rows;
+             {
+               py::gil_scoped_release release;
+               rows = b.run_indices(indices, threads);
+             }
+             return columns(rows);
+           },
+           py::arg("indices"), py::arg("threads") = 0, "The given sample indices (>= 0), as run_range.")
+      .def("run_initial_conditions",
+           [](const BatchRunner& b, const std::vector<State>& states, py::handle b_hat0, int threads) {
+             std::vector<InitialCondition> ics;
+             ics.reserve(states.size());
+             const std::vector<double> b_hats = b_hat0.is_none() ? std::vector<double>() : to_vector(b_hat0, "b_hat0");
+             if (!b_hat0.is_none() && b_hats.size() != states.size())
+               throw InvalidArgument("b_hat0 must have one entry per state (" + std::to_string(states.size()) +
+                                     "), got " + std::to_string(b_hats.size()));
+             for (std::size_t k = 0; k < states.size(); ++k) {
+               InitialCondition ic = b.make_initial_condition(Mat3::Identity());
+               ic.x0 = states[k];
+               if (!b_hats.empty()) ic.b_hat0 = b_hats[k];
+               ics.push_back(ic);
+             }
+             std::vector<RunSummary> rows;
+             {
+               py::gil_scoped_release release;
+               rows = b.run_initial_conditions(ics, threads);
+             }
+             return columns(rows);
+           },
+           py::arg("states"), py::arg("b_hat0") = py::none(), py::arg("threads") = 0,
+           "Runs the given States (b_hat0: one per state, None: the study's), as run_range; index = position.")
+      .def("__repr__", [](const BatchRunner& b) {
+        const RegulationStudy& s = b.study();
+        return "BatchRunner(kind='" + std::string(s.kind == ControllerKind::Pfl ? "pfl" : "adaptive") +
+               "', set_point=" + format_matrix(s.set_point) + ", vcp_offset=" + format_matrix(s.vcp_offset) +
+               ", v_max=" + format_double(s.v_max) + ", omega_max=" + format_double(s.omega_max) +
+               ", random_b_hat=" + (s.random_b_hat ? "True" : "False") + ", seed=" + std::to_string(s.seed) +
+               ", t_final=" + format_double(s.options.t_final) + ")";
+      });
+}
+
+}  // namespace vcpflight::bindings

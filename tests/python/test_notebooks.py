@@ -10,14 +10,22 @@ from nbclient import NotebookClient
 NOTEBOOKS = Path(__file__).resolve().parents[2] / "notebooks"
 
 
-@pytest.mark.parametrize("name", ["fig2_lissajous.ipynb"])
+# what each notebook must show: (minimum number of figures, text it must print)
+EXPECTED = {
+    "fig2_lissajous.ipynb": (6, "k_c = 3"),
+    "agas_monte_carlo.ipynb": (7, "fraction upright"),
+}
+
+
+@pytest.mark.parametrize("name", ["fig2_lissajous.ipynb", "agas_monte_carlo.ipynb"])
 def test_notebook_executes(name, tmp_path, monkeypatch):
     monkeypatch.setenv("VCPFLIGHT_NOTEBOOK_T_FINAL", "1.0")
+    monkeypatch.setenv("VCPFLIGHT_NOTEBOOK_SAMPLES", "40")
     monkeypatch.setenv("MPLBACKEND", "module://matplotlib_inline.backend_inline")
     nb = nbformat.read(NOTEBOOKS / name, as_version=4)
     NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}).execute()
     images = sum("image/png" in o.get("data", {}) for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []))
-    assert images >= 6, f"expected the figures to be displayed, found {images} images"
+    assert images >= EXPECTED[name][0], f"expected the figures to be displayed, found {images} images"
     text = "".join(o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", []))
-    assert "k_c = 3" in text and "Traceback" not in text
+    assert EXPECTED[name][1] in text and "Traceback" not in text
     assert os.environ["VCPFLIGHT_NOTEBOOK_T_FINAL"] == "1.0"

@@ -399,3 +399,19 @@ def test_escape_from_the_inverted_set_follows_the_linearisation():
             controller,
             fit,
         )
+
+
+def test_the_batch_releases_the_gil():
+    # while the C++ pool runs, another Python thread keeps running (it would stall if the GIL were held)
+    import threading
+
+    runner = vf.BatchRunner(kind="pfl", options=vf.BatchRunner.default_options().replace(t_final=5.0))
+    done = threading.Event()
+    worker = threading.Thread(target=lambda: (runner.run_range(0, 150, 1), done.set()))
+    ticks = 0
+    worker.start()
+    while not done.is_set():
+        ticks += 1
+        time.sleep(0.001)
+    worker.join()
+    assert ticks > 20, f"the main thread ran only {ticks} times during the batch"

@@ -142,6 +142,12 @@ def test_batch_runner_rejects_bad_arguments_naming_them():
         run_basin(BasinConfig(chunk_size=2.5), progress=False)
     with pytest.raises(ValueError, match=r"controller must be one of 'adaptive', 'pfl', got 'x'"):
         BasinConfig(controller="x").runner()
+    with pytest.raises(ValueError, match=r"inverted_tilt_deg must lie in \(90, 180\) \[deg\], got 45"):
+        BasinConfig(inverted_tilt_deg=45).runner()
+    with pytest.raises(ValueError, match=r"options.t_final must be finite and > 0, got -1"):
+        BasinConfig(t_final=-1).runner()
+    with pytest.raises(ValueError, match=r"set_point must be a real array of shape \(3,\), got shape \(2,\)"):
+        BasinConfig(set_point=(0, 0)).runner()
     with pytest.raises(ValueError, match=r"index must be an integer >= 0, got -1"):
         replay(BasinConfig(), -1)
     with pytest.raises(TypeError, match=r"client must be a distributed.Client or a scheduler address"):
@@ -219,6 +225,9 @@ def test_wilson_interval_known_values():
     assert hi == 1.0 and lo == pytest.approx(1000 / (1000 + z2), rel=1e-12)
     with pytest.raises(ValueError, match="successes must lie in"):
         wilson_interval(11, 10)
+    with pytest.raises(ValueError, match="n must be >= 0"):
+        wilson_interval(0, -1)
+    assert all(math.isnan(v) for v in wilson_interval(0, 0))
 
 
 def test_summary_and_slowest(small_pfl):

@@ -62,7 +62,8 @@ struct OutcomeCriteria {
 
 /// A regulation study: the vehicle, the controller and the distribution of initial conditions.
 /// SI units. The controller's model of the vehicle is the plant itself: PFL (Theorem 7) knows
-/// b_w; the adaptive controller (Theorem 8) only knows that b_w lies in I_b = [b_lower, b_upper].
+/// b_w; the adaptive controller (Theorem 8) only knows that b_w lies in I_b = [b_lower, b_upper]
+/// (a plant b_w outside I_b is accepted: it leaves Theorem 8's assumption, for robustness studies).
 struct RegulationStudy {
   VehicleParams plant;                        ///< the true vehicle (and the controller's model)
   Gains gains;                                ///< controller gains (k_p from Lemma 2 when gains.k_p = 0)

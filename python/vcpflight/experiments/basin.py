@@ -182,6 +182,14 @@ class BasinConfig:
             raise ValueError(f"controller must be one of 'adaptive', 'pfl', got {self.controller!r}")
         if self.plant not in PLANTS:
             raise ValueError(f"plant must be one of {sorted(PLANTS)}, got {self.plant!r}")
+        for name, lo, hi in (
+            ("upright_tilt_deg", 0, 90),
+            ("inverted_tilt_deg", 90, 180),
+            ("settle_tilt_deg", 0, 180),
+        ):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float, np.floating)) and lo < value < hi):
+                raise ValueError(f"{name} must lie in ({lo}, {hi}) [deg], got {value!r}")
 
     def runner(self) -> BatchRunner:
         """The C++ batch runner of this study (validates every parameter)."""
@@ -384,7 +392,9 @@ def run_basin(config: BasinConfig | None = None, client: Any = None, progress: b
 
 def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
     """The Wilson score interval for a binomial proportion (default: 95%, z = 1.96)."""
-    if n <= 0:
+    if n < 0 or not z > 0:
+        raise ValueError(f"n must be >= 0 and z > 0, got n = {n} and z = {z}")
+    if n == 0:
         return (math.nan, math.nan)
     if not 0 <= successes <= n:
         raise ValueError(f"successes must lie in [0, n = {n}], got {successes}")

@@ -14,4 +14,5 @@ PYBIND11_MODULE(_core, m) {
   vcpflight::bindings::bind_control(m);
   vcpflight::bindings::bind_sim(m);
   vcpflight::bindings::bind_equilibria(m);
+  vcpflight::bindings::bind_batch(m);
 }

@@ -153,15 +153,8 @@ def _add_basin_parser(sub: argparse._SubParsersAction) -> None:
                    help="where the VCP starts relative to the set point, eta1(0) - phi0 [m]")
     g = p.add_argument_group("vehicle and gains")
     g.add_argument("--plant", choices=["robobee", "fuller2014"], default=d.plant, help="vehicle parameter set")
-    g.add_argument("--alpha", type=_positive_float, default=d.alpha, help="VCP gain alpha [-]")
+    _add_gain_options(g, d)
     g.add_argument("--k-c", type=_nonnegative_float, default=d.k_c, help="eigenvalue shift k_c [1/s]")
-    g.add_argument("--Gamma", type=_positive_float, default=d.Gamma,
-                   help="adaptation gain [kg^2] (the paper's 0.3 is in mg-m-s units: 0.3e-12 in SI)")
-    g.add_argument("--k-w", type=_nonnegative_float, default=d.k_w, help="yaw damping k_w [N m s]")
-    g.add_argument("--b-lower-factor", type=_positive_float, default=d.b_lower_factor,
-                   help="lower end of I_b as a multiple of the plant's b_w")
-    g.add_argument("--b-upper-factor", type=_positive_float, default=d.b_upper_factor,
-                   help="upper end of I_b as a multiple of the plant's b_w")
     g = p.add_argument_group("integration")
     g.add_argument("--output-dt", type=_positive_float, default=d.output_dt,
                    help="output spacing [s]: settling is judged on this grid")
@@ -181,6 +174,19 @@ def _add_basin_parser(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--omega-xy-tol", type=_positive_float, default=d.omega_xy_tol,
                    help="UPRIGHT/INVERTED: |(omega_1, omega_2)| below this [rad/s]")
     p.set_defaults(func=_cmd_basin)
+
+
+def _add_gain_options(group: argparse._ArgumentGroup, defaults) -> None:
+    """--alpha, --Gamma, --k-w, --b-lower-factor, --b-upper-factor, with the defaults' values."""
+    d = defaults
+    group.add_argument("--alpha", type=_positive_float, default=d.alpha, help="VCP gain alpha [-]")
+    group.add_argument("--Gamma", type=_positive_float, default=d.Gamma,
+                       help="adaptation gain [kg^2] (the paper's 0.3 is in mg-m-s units: 0.3e-12 in SI)")
+    group.add_argument("--k-w", type=_nonnegative_float, default=d.k_w, help="yaw damping k_w [N m s]")
+    group.add_argument("--b-lower-factor", type=_positive_float, default=d.b_lower_factor,
+                       help="lower end of I_b as a multiple of the plant's b_w")
+    group.add_argument("--b-upper-factor", type=_positive_float, default=d.b_upper_factor,
+                       help="upper end of I_b as a multiple of the plant's b_w")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -218,14 +224,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--delta", type=float, default=d.delta, help="x phase delta [rad] (not given in the paper)")
     g.add_argument("--z", type=float, default=d.z, help="height [m]")
     g = lj.add_argument_group("gains")
-    g.add_argument("--alpha", type=_positive_float, default=d.alpha, help="VCP gain alpha [-]")
-    g.add_argument("--Gamma", type=_positive_float, default=d.Gamma,
-                   help="adaptation gain [kg^2] (the paper's 0.3 is in mg-m-s units: 0.3e-12 in SI)")
-    g.add_argument("--k-w", type=_nonnegative_float, default=d.k_w, help="yaw damping k_w [N m s]")
-    g.add_argument("--b-lower-factor", type=_positive_float, default=d.b_lower_factor,
-                   help="lower end of I_b as a multiple of the plant's b_w")
-    g.add_argument("--b-upper-factor", type=_positive_float, default=d.b_upper_factor,
-                   help="upper end of I_b as a multiple of the plant's b_w")
+    _add_gain_options(g, d)
     g.add_argument("--b-hat0", type=_positive_float, default=None,
                    help="initial estimate b_hat(0) [N s/m] (default: the lower end of I_b)")
     g = lj.add_argument_group("initial state")

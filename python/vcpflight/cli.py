@@ -120,7 +120,7 @@ def _add_basin_parser(sub: argparse._SubParsersAction) -> None:
         "random v, omega and b_hat(0)), by the PFL controller (15) (Theorem 7) or the adaptive controller (30)-(31) "
         "(Theorem 8). Each run is classified UPRIGHT / INVERTED / NOT_SETTLED / FAILED at t_final; writes basin.npz, "
         "basin.csv, basin.parquet (with pyarrow), summary.json, config.json and the figures to --out, and prints "
-        "the counts, the fraction upright with its 95%% Wilson interval, settle times and runs/s. Sample i depends "
+        "the counts, the fraction upright with its 95% Wilson interval, settle times and runs/s. Sample i depends "
         "only on (seed, i): the table is the same for any --threads, --chunk-size or --scheduler. SI units.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )

@@ -2,10 +2,11 @@
 // (35)-(37) with k_c = 3, rtol 1e-8, atol as the NumPy + SciPy baseline
 // (benchmarks/numpy_baseline.py: 1e-10, and 2e-14 N s/m on b_hat), continuous or sampled at
 // 10 kHz (zero-order hold), with 10,001 outputs (1 kHz, what Fig. 2 is drawn from) or only
-// the end points (the integrator alone).
+// the end points (the integrator alone); and the batch throughput of the Monte Carlo study.
 #include <benchmark/benchmark.h>
 
 #include "bench_common.hpp"
+#include "vcpflight/batch.hpp"
 #include "vcpflight/simulator.hpp"
 
 namespace {
@@ -42,7 +43,27 @@ void simulate_lissajous(benchmark::State& st) {
   st.counters["rhs_evaluations"] = static_cast<double>(rhs);
 }
 
+// Batch throughput of the Monte Carlo study (batch.hpp): regulation runs of 20 s from
+// attitudes uniform on SO(3), adaptive controller, the study's default tolerances (rtol 1e-6,
+// outputs every 0.01 s); state.range(0) worker threads. items_per_second = runs per second.
+void simulate_batch(benchmark::State& st) {
+  RegulationStudy study;
+  study.kind = ControllerKind::Adaptive;
+  const BatchRunner runner(study);
+  const int threads = static_cast<int>(st.range(0));
+  constexpr std::int64_t kRuns = 64;
+  std::int64_t start = 0;
+  for (auto _ : st) {
+    std::vector<RunSummary> out = runner.run_range(start, kRuns, threads);
+    start += kRuns;  // new initial conditions every iteration
+    benchmark::DoNotOptimize(out);
+  }
+  st.SetItemsProcessed(st.iterations() * kRuns);
+}
+
 }  // namespace
+
+BENCHMARK(simulate_batch)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK(simulate_lissajous)
     ->ArgNames({"rate_hz", "dense"})

@@ -126,6 +126,14 @@ double lyapunov_V(const VcpController& c, const State& x, const Reference& ref) 
          p.g / (p.l * gamma) * (1.0 - x.R(2, 2));
 }
 
+double lyapunov_V_unchecked(const VcpController& c, const State& x, const Vec6& xi) {
+  const VehicleParams& p = c.params();
+  const double gamma = c.transform().gamma();
+  // |R (e3 x omega)|^2 = omega_1^2 + omega_2^2
+  return 0.5 * (x.omega.x() * x.omega.x() + x.omega.y() * x.omega.y()) + c.k_p() * xi.dot(c.P() * xi) +
+         p.g / (p.l * gamma) * (1.0 - x.R(2, 2));
+}
+
 double lyapunov_V_dot(const VcpController& c, const State& x, const StateDerivative& xdot, const Reference& ref) {
   x.validate("x");
   ref.validate("ref");

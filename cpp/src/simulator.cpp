@@ -142,7 +142,10 @@ Simulator::Simulator(const VehicleParams& plant, const VcpController& controller
 }
 
 AdaptiveOutput Simulator::control(double t, const State& x, double b_hat) const {
-  const Reference ref = evaluate(reference_, t);
+  return control_at(evaluate(reference_, t), x, b_hat);
+}
+
+AdaptiveOutput Simulator::control_at(const Reference& ref, const State& x, double b_hat) const {
   AdaptiveOutput out;
   if (kind_ == ControllerKind::Pfl) {
     out.u = controller_.pfl_unchecked(x, ref);
@@ -429,22 +432,23 @@ SimulationResult Simulator::run(const State& x0, double b_hat0) const {
   auto record = [&](double t, const Vector& y) {
     double b;
     const State x = unpack(y, &b);
+    const Reference r = evaluate(reference_, t);
     Input u;
     if (sampled) {
       u = held.u;
       b = b_hat_held;
     } else {
-      u = control(t, x, b).u;
+      u = control_at(r, x, b).u;
       if (kind_ == ControllerKind::Adaptive) b = std::clamp(b, g.b_lower, g.b_upper);
     }
-    const Reference r = evaluate(reference_, t);
+    const Vec6 xi = controller_.xi(x, r);
     res.t.push_back(t);
     res.x.push_back(x);
     res.b_hat.push_back(b);
     res.u.push_back(u);
     res.ref.push_back(r);
-    res.xi.push_back(controller_.xi(x, r));
-    res.V.push_back(lyapunov_V(controller_, x, r));
+    res.xi.push_back(xi);
+    res.V.push_back(lyapunov_V_unchecked(controller_, x, xi));
     res.quaternion_norm.push_back(y.segment<4>(3).norm());
   };
 

@@ -130,3 +130,12 @@ TEST(Analysis, Lemma2BoundMaxCoversTheInterval) {
   EXPECT_THROW(lemma2_bound_max(kParams, 3.0, c.K(), c.gains().Q_c, 8e-4, 1e-4, 11), InvalidArgument);
   EXPECT_THROW(lemma2_bound_max(kParams, 3.0, c.K(), c.gains().Q_c, 1e-4, 8e-4, 1), InvalidArgument);
 }
+
+TEST(Analysis, Eq23UncheckedFormMatchesV) {
+  const VcpController c(kParams, Gains::paper(3.0));
+  for (int i = 0; i < 100; ++i) {
+    const State x = random_state();
+    const Reference ref = random_reference();
+    EXPECT_LT(rel_err(lyapunov_V_unchecked(c, x, c.xi(x, ref)), lyapunov_V(c, x, ref)), 1e-14);
+  }
+}

@@ -281,3 +281,16 @@ def test_too_much_work_keeps_the_trajectory_up_to_the_stop():
     assert not res.success and res.flag_name == "CV_TOO_MUCH_WORK"
     assert len(res) > 500 and res.t_end < 3.0 and res.t[-1] == res.t_end
     assert np.all(np.isfinite(res.r)) and np.abs(res.omega[-1]).max() > 1e4
+
+
+def test_recorded_V_and_xi_are_eq23_at_the_outputs():
+    s = vf.PaperScenario.make(3.0)
+    res = vf.Simulator(s.plant, vf.VcpController(s.plant, s.gains), "adaptive", s.reference,
+                       vf.SimulationOptions(t_final=1.0, output_dt=0.1)).run(s.x0, s.b_hat0)
+    c = vf.VcpController(s.plant, s.gains)
+    for i in range(len(res)):
+        x = vf.State(r=res.r[i], R=res.R[i], v=res.v[i], omega=res.omega[i])
+        ref = vf.Reference(phi=res.phi[i], phi_dot=res.phi_dot[i], phi_ddot=res.phi_ddot[i])
+        assert res.V[i] == pytest.approx(vf.lyapunov_V(c, x, ref), rel=1e-13)
+        np.testing.assert_allclose(res.xi[i], c.xi(x, ref), rtol=1e-13, atol=1e-15)
+        np.testing.assert_allclose(res.phi[i], s.reference.at(res.t[i]).phi, atol=1e-15)

@@ -39,6 +39,9 @@ double lemma2_exact_threshold(const VehicleParams& p, double alpha, const Mat36&
 Vec9 lyapunov_nu(const VcpController& c, const State& x, const Reference& ref = Reference());
 /// Eq. (23): V = nu^T P_v nu + g / (l gamma) (1 - e3^T R e3), with xi = eta - (phi, phi_dot).
 double lyapunov_V(const VcpController& c, const State& x, const Reference& ref = Reference());
+/// Eq. (23) from a precomputed xi = eta - (phi, phi_dot), without argument checks (the
+/// simulator's output path): V = (w1^2 + w2^2) / 2 + k_p xi^T P xi + g / (l gamma) (1 - e3^T R e3).
+double lyapunov_V_unchecked(const VcpController& c, const State& x, const Vec6& xi);
 /// dV/dt along a given state derivative (chain rule on (23)); ref.phi_dot and ref.phi_ddot
 /// give d/dt of (phi, phi_dot).
 double lyapunov_V_dot(const VcpController& c, const State& x, const StateDerivative& xdot,

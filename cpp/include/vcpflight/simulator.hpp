@@ -152,6 +152,7 @@ class Simulator {
   AdaptiveOutput control(double t, const State& x, double b_hat) const;
 
  private:
+  AdaptiveOutput control_at(const Reference& ref, const State& x, double b_hat) const;
   VehicleParams plant_;
   VcpController controller_;
   ControllerKind kind_;

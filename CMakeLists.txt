@@ -34,9 +34,23 @@ foreach(_t SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIAL
 endforeach()
 message(STATUS "vcpflight: SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}, Eigen ${Eigen3_VERSION}")
 
-# Warnings are errors in the project's own targets.
+# Warnings are errors in the project's own targets, on the compilers the code is checked
+# warning-free with (GCC <= 12, Clang <= 16: Debian 12's). A newer compiler's new warnings are
+# shown but do not break a build (a user's `pip install .` on Debian 13 included); set
+# VCPFLIGHT_WERROR to force either way.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  set(_vcpflight_werror_default ON)
+elseif(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 17)
+  set(_vcpflight_werror_default ON)
+else()
+  set(_vcpflight_werror_default OFF)
+endif()
+option(VCPFLIGHT_WERROR "Treat warnings as errors in the project's targets" ${_vcpflight_werror_default})
 function(vcpflight_project_target target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror)
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  if(VCPFLIGHT_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
   if(VCPFLIGHT_SANITIZERS)
     target_compile_options(${target} PRIVATE -fsanitize=${VCPFLIGHT_SANITIZERS} -fno-omit-frame-pointer
                                              -fno-sanitize-recover=all)

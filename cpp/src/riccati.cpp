@@ -22,7 +22,8 @@ using Eigen::MatrixXd;
   throw NoStabilizingSolution("the Riccati equation has no stabilising solution: " + why);
 }
 
-MatrixXd symmetrize(const MatrixXd& X) { return 0.5 * (X + X.transpose()); }
+// (X + X^T) / 2, halved first so that the sum cannot overflow (R = 1.8e308 became inf, then G = 0).
+MatrixXd symmetrize(const MatrixXd& X) { return 0.5 * X + 0.5 * X.transpose(); }
 
 // Solves Ak^T X + X Ak = C for X by the Kronecker form (I (x) Ak^T + Ak^T (x) I) vec(X) = vec(C).
 MatrixXd solve_lyapunov(const MatrixXd& Ak, const MatrixXd& C) {
@@ -72,6 +73,15 @@ CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::R
   H << A, -G, -Qs, -A.transpose();
   const double Hnorm = H.norm();
 
+  // Two tests below raise a doubt rather than fail at once, since they also trip on problems that
+  // do have a stabilising solution: an eigenvalue of H within 1e-10 ||H|| of the imaginary axis
+  // (on it, there is no stabilising solution: a mode of A on the axis that B does not reach or Q
+  // does not see; but Q_c = diag(1e-3, 1e-3, 5e5, 5e5, 10, 10), R_c = 0.01 I has a slow mode at
+  // 4.5e-5 with ||H|| = 7e5), and a numerically rank-deficient stable subspace basis (if (A, B) is
+  // not stabilisable; but P with entries from 4e-5 to 1e6 does it too: Q_c = diag(1e-3 (5 times),
+  // 1.9e5), R_c = diag(1e-6, 0.01, 0.01), k_c = 3). The solve goes on; a doubt is the reason given
+  // if it then fails, and only an accurate solution clears it.
+  std::string doubt;
   {
     Eigen::EigenSolver<MatrixXd> es(H, false);
     if (es.info() != Eigen::Success) no_solution("the eigenvalues of the Hamiltonian matrix could not be computed");
@@ -79,11 +89,12 @@ CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::R
     es.eigenvalues().real().cwiseAbs().minCoeff(&k);
     const std::complex<double> lam = es.eigenvalues()(k);
     if (std::abs(lam.real()) <= 1e-10 * std::max(1.0, Hnorm))
-      no_solution("the Hamiltonian matrix has the eigenvalue " + format_double(lam.real()) + " + " +
-                  format_double(lam.imag()) +
-                  "i on the imaginary axis (a mode of A on the imaginary axis that is uncontrollable from B or "
-                  "unobservable from Q)");
+      doubt = "the Hamiltonian matrix has the eigenvalue " + format_double(lam.real()) + " + " +
+              format_double(lam.imag()) +
+              "i on the imaginary axis (a mode of A on the imaginary axis that is uncontrollable from B or "
+              "unobservable from Q)";
   }
+  const auto fail = [&](const std::string& why) { no_solution(doubt.empty() ? why : doubt); };
 
   // Scaled Newton iteration for sign(H).
   MatrixXd Z = H;
@@ -99,7 +110,7 @@ CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::R
       if (!std::isfinite(c) || c <= 0.0) c = 1.0;
     }
     const MatrixXd Znew = 0.5 * (c * Z + lu.inverse() / c);
-    if (!Znew.allFinite()) no_solution("the sign-function iteration broke down (a singular Hamiltonian iterate)");
+    if (!Znew.allFinite()) fail("the sign-function iteration broke down (a singular Hamiltonian iterate)");
     const double change = (Znew - Z).norm() / std::max(1.0, Znew.norm());
     Z = Znew;
     if (change < 1e-2) scale = false;
@@ -116,43 +127,49 @@ CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::R
   rhs << -(Z.topLeftCorner(n, n) + I), -Z.bottomLeftCorner(n, n);
   Eigen::ColPivHouseholderQR<MatrixXd> qr(lhs);
   qr.setThreshold(1e-10);
-  if (qr.rank() < n)
-    no_solution("(A, B) is not stabilisable: the stable invariant subspace of the Hamiltonian matrix is not the "
-                "graph of a matrix (rank " +
-                std::to_string(qr.rank()) + " < n = " + std::to_string(n) + ")");
+  if (qr.rank() < n && doubt.empty())
+    doubt = "(A, B) is not stabilisable: the stable invariant subspace of the Hamiltonian matrix is not the "
+            "graph of a matrix (rank " +
+            std::to_string(qr.rank()) + " < n = " + std::to_string(n) + " at the relative threshold 1e-10)";
+  qr.setThreshold(Eigen::Default);  // solve at the numerical rank
   MatrixXd P = symmetrize(qr.solve(rhs));
-  if (!P.allFinite()) no_solution("the stable invariant subspace gave a non-finite P");
+  if (!P.allFinite()) fail("the stable invariant subspace gave a non-finite P");
 
   // Newton-Kleinman refinement on the residual, while it lowers the relative backward residual.
+  // From a stabilising P every step keeps A - G P stable, but far from the solution (where the
+  // sign function is inaccurate, e.g. for a nearly uncontrollable unstable mode) the residual only
+  // falls by a factor of about 2 per step before the quadratic convergence sets in, so the loop
+  // goes on while the residual falls at all.
   auto residual = [&](const MatrixXd& X) -> MatrixXd { return A.transpose() * X + X * A - X * G * X + Qs; };
+  // (a zero denominator means Q = 0 and A^T X = X G X = 0, so Res = 0: X = 0 solves it exactly)
   auto backward = [&](const MatrixXd& X, const MatrixXd& Res) {
-    return Res.norm() / (Qs.norm() + 2.0 * (A.transpose() * X).norm() + (X * G * X).norm());
+    const double den = Qs.norm() + 2.0 * (A.transpose() * X).norm() + (X * G * X).norm();
+    return den > 0.0 ? Res.norm() / den : 0.0;
   };
   MatrixXd Res = residual(P);
   double br = backward(P, Res);
   int refinements = 0;
-  for (int it = 0; it < 8 && br > std::numeric_limits<double>::epsilon(); ++it) {
+  for (int it = 0; it < 50 && br > std::numeric_limits<double>::epsilon(); ++it) {
     const MatrixXd Pn = symmetrize(P + solve_lyapunov(A - G * P, -Res));
     if (!Pn.allFinite()) break;
     const MatrixXd Resn = residual(Pn);
     const double brn = backward(Pn, Resn);
     if (!(brn < br)) break;
-    const bool large_gain = brn < 0.5 * br;
     P = Pn;
     Res = Resn;
     br = brn;
     ++refinements;
-    if (!large_gain) break;
   }
 
   const MatrixXd Acl = A - G * P;
   const double re = max_real_part(Acl);
   if (!(re < 0.0))
-    no_solution("the computed P does not stabilise A - B K (largest real part of an eigenvalue " + format_double(re) +
-                "); (A, B) is probably not stabilisable");
+    fail("the computed P does not stabilise A - B K (largest real part of an eigenvalue " + format_double(re) +
+         "); (A, B) is probably not stabilisable");
   const Eigen::VectorXd evP = Eigen::SelfAdjointEigenSolver<MatrixXd>(P, Eigen::EigenvaluesOnly).eigenvalues();
   if (evP(0) < -1e-8 * std::max(1.0, evP.cwiseAbs().maxCoeff()))
-    no_solution("the stabilising P is not positive semidefinite (smallest eigenvalue " + format_double(evP(0)) + ")");
+    fail("the stabilising P is not positive semidefinite (smallest eigenvalue " + format_double(evP(0)) + ")");
+  if (!doubt.empty() && !(br <= 1e-8)) no_solution(doubt);
 
   CareResult out;
   out.P = P;

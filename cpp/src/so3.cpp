@@ -10,6 +10,16 @@
 
 namespace vcpflight {
 
+namespace {
+// v / |v|, divided by the largest |entry| first: v.norm() alone overflows above ~1e154 (giving 0)
+// and underflows below ~1e-154 (giving inf or NaN). v = 0 gives NaN.
+template <class V>
+V unit(const V& v) {
+  const V s = v / v.cwiseAbs().maxCoeff();
+  return s / s.norm();
+}
+}  // namespace
+
 Mat3 hat(const Vec3& w) {
   Mat3 W;
   W << 0.0, -w.z(), w.y(), w.z(), 0.0, -w.x(), -w.y(), w.x(), 0.0;
@@ -47,13 +57,12 @@ Vec3 log_so3(const Mat3& R) {
 Mat3 axis_angle(const Vec3& axis, double angle) {
   require_finite(axis, "axis");
   require_finite(angle, "angle");
-  const double n = axis.norm();
-  if (!(n > 0.0)) throw_invalid("axis must be nonzero, got " + format_matrix(axis));
-  return exp_so3(axis / n * angle);
+  if (!(axis.cwiseAbs().maxCoeff() > 0.0)) throw_invalid("axis must be nonzero, got " + format_matrix(axis));
+  return exp_so3(unit(axis) * angle);
 }
 
 Mat3 quat_to_rot(const Vec4& q_in) {
-  const Vec4 q = q_in / q_in.norm();
+  const Vec4 q = unit(q_in);
   const double w = q(0), x = q(1), y = q(2), z = q(3);
   Mat3 R;
   R << 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),  //

@@ -84,10 +84,17 @@ void require_unit_quaternion(const Vec4& q, const char* name) {
 }
 
 namespace {
+// ||M - M^T||_F / max(1, ||M||_F) for a finite M, computed on M / max |M_ij| so that no norm
+// overflows: with ||M||_F = inf (entries above ~1e154) the plain formula gave inf / inf = NaN,
+// which passed the check.
 double asymmetry(const Eigen::Ref<const Eigen::MatrixXd>& m) {
-  const double scale = std::max(1.0, m.norm());
-  return (m - m.transpose()).norm() / scale;
+  const double s = m.cwiseAbs().maxCoeff();
+  if (!(s > 0.0)) return 0.0;
+  const Eigen::MatrixXd ms = m / s;
+  return (ms - ms.transpose()).norm() / std::max(1.0 / s, ms.norm());
 }
+// (M + M^T) / 2 without overflow in the sum.
+Eigen::MatrixXd symmetric_part(const Eigen::Ref<const Eigen::MatrixXd>& m) { return 0.5 * m + 0.5 * m.transpose(); }
 void require_square(const Eigen::Ref<const Eigen::MatrixXd>& m, const char* name) {
   if (m.rows() != m.cols() || m.rows() == 0)
     throw_invalid(std::string(name) + " must be a nonempty square matrix, got shape (" + std::to_string(m.rows()) +
@@ -99,10 +106,10 @@ void require_spd(const Eigen::Ref<const Eigen::MatrixXd>& m, const char* name) {
   require_square(m, name);
   require_finite(m, name);
   const double asym = asymmetry(m);
-  if (asym > 1e-10)
+  if (!(asym <= 1e-10))
     throw_invalid(std::string(name) + " must be symmetric positive definite; it is not symmetric (||M - M^T||_F / ||M||_F = " +
                   format_double(asym) + ")");
-  const Eigen::MatrixXd sym = 0.5 * (m + m.transpose());
+  const Eigen::MatrixXd sym = symmetric_part(m);
   const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(sym, Eigen::EigenvaluesOnly).eigenvalues()(0);
   if (!(lmin > 0.0) || sym.llt().info() != Eigen::Success)
     throw_invalid(std::string(name) + " must be symmetric positive definite; its smallest eigenvalue is " +
@@ -113,11 +120,11 @@ void require_spsd(const Eigen::Ref<const Eigen::MatrixXd>& m, const char* name) 
   require_square(m, name);
   require_finite(m, name);
   const double asym = asymmetry(m);
-  if (asym > 1e-10)
+  if (!(asym <= 1e-10))
     throw_invalid(std::string(name) +
                   " must be symmetric positive semidefinite; it is not symmetric (||M - M^T||_F / ||M||_F = " +
                   format_double(asym) + ")");
-  const Eigen::MatrixXd sym = 0.5 * (m + m.transpose());
+  const Eigen::MatrixXd sym = symmetric_part(m);
   const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(sym, Eigen::EigenvaluesOnly).eigenvalues();
   const double lmax = std::max(ev.cwiseAbs().maxCoeff(), 1e-300);
   if (ev(0) < -1e-12 * lmax)

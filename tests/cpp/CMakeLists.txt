@@ -6,6 +6,7 @@ add_executable(vcpflight_tests
   test_controller.cpp
   test_dynamics.cpp
   test_riccati.cpp
+  test_robustness.cpp
   test_so3.cpp
   test_validation.cpp
   test_vcp_coordinates.cpp

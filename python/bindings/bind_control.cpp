@@ -162,6 +162,7 @@ void bind_controller(py::module_& m) {
                         r.phi = t[0].cast<Vec3>();
                         r.phi_dot = t[1].cast<Vec3>();
                         r.phi_ddot = t[2].cast<Vec3>();
+                        r.validate("ref");
                         return r;
                       }));
 
@@ -200,7 +201,13 @@ void bind_controller(py::module_& m) {
            "Eq. (33) with (31): tracking of ref by the VCP with the estimate b_hat.")
       .def("f4", [](const VcpController& c, const State& x, const Reference* ref) { return c.f4(x, ref_or_zero(ref)); },
            py::arg("x"), py::arg("ref") = nullptr, "f4(x) of (31), corrected (NOTES section 1).")
-      .def("b_hat_dot", &VcpController::b_hat_dot, py::arg("b_hat"), py::arg("f4"),
+      .def("b_hat_dot",
+           [](const VcpController& c, double b_hat, double f4) {
+             require_positive(b_hat, "b_hat");
+             require_finite(f4, "f4");
+             return c.b_hat_dot(b_hat, f4);
+           },
+           py::arg("b_hat"), py::arg("f4"),
            "Eq. (31): Gamma f4 with projection onto I_b.")
       .def("xi",
            [](const VcpController& c, const State& x, const Reference* ref) {

@@ -294,7 +294,9 @@ void bind_vcp(py::module_& m) {
              x.validate("x");
              const Vec4 uu = to_vec4(u, "u");
              require_finite(uu, "u");
-             return t.eta_dot(x, uu, b_w ? *b_w : t.params().b_w);
+             const double b = b_w ? *b_w : t.params().b_w;
+             require_positive(b, "b_w");
+             return t.eta_dot(x, uu, b);
            },
            py::arg("x"), py::arg("u"), py::arg("b_w") = py::none(), "Eq. (12): d/dt (eta1, eta2).")
       .def("omega_dot",
@@ -302,7 +304,9 @@ void bind_vcp(py::module_& m) {
              x.validate("x");
              const Vec4 uu = to_vec4(u, "u");
              require_finite(uu, "u");
-             return t.omega_dot(x, uu, b_w ? *b_w : t.params().b_w);
+             const double b = b_w ? *b_w : t.params().b_w;
+             require_positive(b, "b_w");
+             return t.omega_dot(x, uu, b);
            },
            py::arg("x"), py::arg("u"), py::arg("b_w") = py::none(), "Eq. (14): d/dt omega in VCP coordinates.")
       .def("__repr__", &VcpTransform::repr);

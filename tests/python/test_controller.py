@@ -5,7 +5,7 @@ import pickle
 import numpy as np
 import pytest
 import reference_model as ref
-from conftest import random_reference, random_state, rel_err
+from conftest import eq32_error, random_reference, random_state, rel_err
 
 import vcpflight as vf
 
@@ -38,12 +38,8 @@ def test_eq32_identity_pins_f4(rng, paper_controller):
     c = paper_controller
     for _ in range(100):
         x, r = random_state(rng), random_reference(rng)
-        b_hat = rng.uniform(*c.gains.I_b)
-        out = c.tracking(x, b_hat, r)
-        v_true = vf.lyapunov_V_dot(c, x, vf.plant_derivative(P, x, out.u), r)
-        v_bhat = vf.lyapunov_V_dot(c, x, vf.plant_derivative(P.replace(b_w=b_hat), x, out.u), r)
-        lhs, rhs = v_true - v_bhat, (P.b_w - b_hat) * out.f4
-        assert abs(lhs - rhs) <= 1e-10 * (abs(v_true) + abs(v_bhat) + abs(rhs))
+        error, out = eq32_error(c, P, x, r, rng.uniform(*c.gains.I_b))
+        assert error <= 1e-10
         assert out.f4 == c.f4(x, r)
 
 

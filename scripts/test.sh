@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up (scripts/setup.sh) and runs every test: the C++ GoogleTest suite and the installed-
-# package example (ctest), then the Python suite (pytest). Exits non-zero if any test fails.
+# package example (ctest), the Python suite (pytest), and the C++ suite again under ASan + UBSan
+# (scripts/sanitize.sh). Exits non-zero if any test fails.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 scripts/setup.sh
@@ -14,3 +15,5 @@ ctest --test-dir build/cpp --output-on-failure -j "$jobs"
 
 echo "[test] Python suite"
 python -m pytest -q
+
+scripts/sanitize.sh

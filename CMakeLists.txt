@@ -33,9 +33,13 @@ foreach(_t SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIAL
 endforeach()
 message(STATUS "vcpflight: SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR}, Eigen ${Eigen3_VERSION}")
 
-# Warnings are errors in the project's own targets.
+# Warnings are errors in the project's own targets. A fuzz build with clang instruments them all
+# for libFuzzer's coverage feedback (tests/fuzz/CMakeLists.txt links the fuzz targets).
+if(VCPFLIGHT_BUILD_FUZZERS AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  set(_vcpflight_fuzz_coverage -fsanitize=fuzzer-no-link)
+endif()
 function(vcpflight_project_target target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Werror ${_vcpflight_fuzz_coverage})
   if(VCPFLIGHT_SANITIZERS)
     target_compile_options(${target} PRIVATE -fsanitize=${VCPFLIGHT_SANITIZERS} -fno-omit-frame-pointer
                                              -fno-sanitize-recover=all)
@@ -84,9 +88,14 @@ if(NOT DEFINED SKBUILD)
           DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vcpflight)
 endif()
 
-if(VCPFLIGHT_BUILD_TESTS)
+if(VCPFLIGHT_BUILD_TESTS OR VCPFLIGHT_BUILD_FUZZERS)
   enable_testing()
+endif()
+if(VCPFLIGHT_BUILD_TESTS)
   add_subdirectory(tests/cpp)
+endif()
+if(VCPFLIGHT_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 if(VCPFLIGHT_BUILD_PYTHON)
   add_subdirectory(python/bindings)

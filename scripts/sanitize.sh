@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The C++ GoogleTest suite under AddressSanitizer + UndefinedBehaviorSanitizer (gcc), in its own
-# build dir build/asan. Any sanitizer report fails the run: the
+# build dir build/asan (the fuzz targets run under clang's sanitizers: scripts/fuzz.sh; with
+# -DVCPFLIGHT_BUILD_FUZZERS=ON a gcc build links them with tests/fuzz/replay_main.cpp, which
+# replays the corpora, e.g. to debug a finding). Any sanitizer report fails the run: the
 # project targets are compiled with -fno-sanitize-recover=all (CMakeLists.txt), and
 # halt_on_error / abort_on_error make ASan and UBSan exit non-zero at the first report.
 # Debug (-O0 -g1: quickest to build, line tables for the reports) keeps Eigen's assertions on.

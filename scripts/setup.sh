@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Sets up what vcpflight needs, and only what is missing (idempotent; quick when all is there):
-#  1. Debian packages: a C/C++ compiler, Eigen, SUNDIALS, GoogleTest, Google Benchmark, and the
+#  1. Debian packages: a C/C++ compiler, Eigen, SUNDIALS, GoogleTest, Google Benchmark, clang with
+#     its sanitizer/libFuzzer runtime and OpenMP (the fuzz targets of scripts/fuzz.sh), and the
 #     Python venv/headers packages if the system Python lacks them (needs root; without root it
 #     says what to install and stops).
 #  2. A virtual environment in .venv with the build tools, the package (compiled by
@@ -10,7 +11,10 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 say() { printf '[setup] %s\n' "$*"; }
 
 # --- 1. Debian packages -------------------------------------------------------------------
-debs=(g++ libeigen3-dev libsundials-dev libgtest-dev libbenchmark-dev)
+# libclang-rt-dev (Debian 12 and 13) pulls in the default clang's libclang-rt-N-dev, which holds
+# libclang_rt.fuzzer and the ASan/UBSan runtimes (clang itself only recommends it); libomp-dev is
+# clang's OpenMP, which Debian's SUNDIALS package config asks for (gcc brings its own).
+debs=(g++ libeigen3-dev libsundials-dev libgtest-dev libbenchmark-dev clang libclang-rt-dev libomp-dev)
 python_ok() {
   command -v python3 >/dev/null 2>&1 &&
     python3 -c 'import sys, sysconfig, os, ensurepip, venv; sys.exit(not (sys.version_info >= (3, 9) and os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h"))))' >/dev/null 2>&1

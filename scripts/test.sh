@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Sets up (scripts/setup.sh) and runs every test: the C++ GoogleTest suite and the installed-
-# package example (ctest), the Python suite (pytest), and the C++ suite again under ASan + UBSan
-# (scripts/sanitize.sh). Exits non-zero if any test fails.
+# package example (ctest), the Python suite (pytest), the C++ suite again under ASan + UBSan
+# (scripts/sanitize.sh), and the libFuzzer targets over their corpora and for a bounded time
+# (scripts/fuzz.sh; VCPFLIGHT_FUZZ_SECONDS per target). Exits non-zero if any test fails.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 scripts/setup.sh
@@ -17,3 +18,4 @@ echo "[test] Python suite"
 python -m pytest -q
 
 scripts/sanitize.sh
+scripts/fuzz.sh

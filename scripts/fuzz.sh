@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets of tests/fuzz with clang (build/fuzz: -fsanitize=fuzzer,address,
+# undefined, Eigen's assertions on), replays the committed corpora (ctest), then fuzzes each
+# target for a bounded time, $jobs targets at a time. New inputs go to build/fuzz/corpus/<target>,
+# never into the source tree; a finding (crash, sanitizer report, failed FUZZ_CHECK) is saved as
+# build/fuzz/findings/<target>-crash-* and fails the run with the end of the target's log.
+# To add what fuzzing found to the committed corpus, merge it into tests/fuzz/corpus/<target>
+# with `build/fuzz/tests/fuzz/<target> -merge=1 tests/fuzz/corpus/<target> build/fuzz/corpus/<target>`.
+#
+#   VCPFLIGHT_FUZZ_SECONDS  time per target [s] (default 30)
+#   VCPFLIGHT_FUZZ_SEED     libFuzzer's -seed (default 1, so that runs are repeatable)
+#   VCPFLIGHT_JOBS          parallel builds and targets (default 2)
+# Called by scripts/test.sh after scripts/setup.sh; run it alone the same way.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+export PATH="$PWD/.venv/bin:$PATH"
+jobs=${VCPFLIGHT_JOBS:-2}
+seconds=${VCPFLIGHT_FUZZ_SECONDS:-30}
+seed=${VCPFLIGHT_FUZZ_SEED:-1}
+out=build/fuzz
+
+export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1}
+export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
+
+echo "[fuzz] libFuzzer targets with clang, -fsanitize=fuzzer,address,undefined ($out)"
+cmake -S . -B "$out" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
+  -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" -DVCPFLIGHT_BUILD_TESTS=OFF -DVCPFLIGHT_BUILD_FUZZERS=ON \
+  -DVCPFLIGHT_SANITIZERS=address,undefined >/dev/null
+cmake --build "$out" -j "$jobs"
+echo "[fuzz] replaying the committed corpora"
+ctest --test-dir "$out" --output-on-failure -j "$jobs"
+
+targets=$(cd tests/fuzz && ls fuzz_*.cpp | sed 's/\.cpp$//')
+mkdir -p "$out/findings" "$out/logs"
+fuzz_one() {
+  local t=$1
+  mkdir -p "$out/corpus/$t"
+  if "$out/tests/fuzz/$t" -seed="$seed" -max_total_time="$seconds" -max_len=1024 -timeout=10 -rss_limit_mb=2048 \
+    -print_final_stats=1 -artifact_prefix="$out/findings/$t-" "$out/corpus/$t" "tests/fuzz/corpus/$t" \
+    >"$out/logs/$t.log" 2>&1; then
+    local runs
+    runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$out/logs/$t.log")
+    echo "[fuzz] $t: ${runs:-?} executions in ${seconds} s, no finding"
+  else
+    echo "[fuzz] $t: FINDING (log $out/logs/$t.log, input in $out/findings/):"
+    tail -n 60 "$out/logs/$t.log"
+    return 1
+  fi
+}
+echo "[fuzz] fuzzing each target for ${seconds} s (seed $seed, $jobs at a time)"
+failed=0
+running=0
+for t in $targets; do
+  fuzz_one "$t" &
+  running=$((running + 1))
+  if ((running >= jobs)); then
+    wait -n || failed=1
+    running=$((running - 1))
+  fi
+done
+while ((running > 0)); do
+  wait -n || failed=1
+  running=$((running - 1))
+done
+exit "$failed"

@@ -80,7 +80,7 @@ CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::R
   // 4.5e-5 with ||H|| = 7e5), and a numerically rank-deficient stable subspace basis (if (A, B) is
   // not stabilisable; but P with entries from 4e-5 to 1e6 does it too: Q_c = diag(1e-3 (5 times),
   // 1.9e5), R_c = diag(1e-6, 0.01, 0.01), k_c = 3). The solve goes on; a doubt is the reason given
-  // if it then fails, and only an accurate solution clears it.
+  // if it then fails, and only an accurate solution clears it (below).
   std::string doubt;
   {
     Eigen::EigenSolver<MatrixXd> es(H, false);
@@ -169,7 +169,10 @@ CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::R
   const Eigen::VectorXd evP = Eigen::SelfAdjointEigenSolver<MatrixXd>(P, Eigen::EigenvaluesOnly).eigenvalues();
   if (evP(0) < -1e-8 * std::max(1.0, evP.cwiseAbs().maxCoeff()))
     fail("the stabilising P is not positive semidefinite (smallest eigenvalue " + format_double(evP(0)) + ")");
-  if (!doubt.empty() && !(br <= 1e-8)) no_solution(doubt);
+  // A doubt is cleared by a stabilising, PSD P of small residual: after a failed sign iteration
+  // (a mode on the axis) the refined P is far from that. Not by a near-machine-precision residual:
+  // ill-conditioned designs (cond(R_c) = 1e9, k_c = 9) reach 1e-8 and no better (scipy: 3e-6).
+  if (!doubt.empty() && !(br <= 1e-6)) no_solution(doubt);
 
   CareResult out;
   out.P = P;

@@ -2,6 +2,7 @@
 // is a minimised finding, and failed before its fix.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
 #include "test_util.hpp"
@@ -160,4 +161,34 @@ TEST(Robustness, CareWithAHugeRIsNotSolvedAsIfBWereZero) {
   const double a = A(0, 0), g = (B(0, 0) / R(0, 0)) * B(0, 0), q = Q(0, 0);
   EXPECT_LT(rel_err(res.P(0, 0), (a + std::sqrt(a * a + g * q)) / g), 1e-12);
   EXPECT_LT(rel_err(res.K(0, 0), B(0, 0) / R(0, 0) * res.P(0, 0)), 1e-12);
+}
+
+TEST(Robustness, VcpLqrAcceptsAnAccurateSolutionOfAnIllConditionedDesign) {
+  // fuzz_controller: R_c with eigenvalues (1e-6, 1e-6, 902), Q_c = 1e-3 I (up to 5e-20 of
+  // rounding), k_c = 9: P has eigenvalues from 4e-5 to 5e6, the stable-subspace basis looks
+  // rank-deficient at 1e-10, and the refined P, whose relative residual is 1.0e-8 (scipy's
+  // solve_continuous_are: 2.7e-6), was refused because the doubt was cleared only below 1e-8.
+  const double s = 5.421010862427522e-20, h = 2.710505431213761e-20;
+  Mat6 Q;
+  Q << 0.001, 0, -s, -s, 0, 0,  //
+      0, 0.001, 0, 0, 0, 0,     //
+      -s, 0, 0.001, s, 0, 0,    //
+      -s, 0, s, 0.001, 0, 0,    //
+      -h, 0, h, h, 0.001, -s,   //
+      s, 0, -s, -s, -s, 0.001;
+  Mat3 R;
+  R << 104.94581357202956, -204.5035253325092, -204.5035253325092,  //
+      -204.5035253325092, 398.5074864198677, 398.50748541986763,     //
+      -204.5035253325092, 398.50748541986763, 398.5074864198677;
+  const double kc = 9.019607843137255;
+  LqrResult lqr;
+  ASSERT_NO_THROW(lqr = vcp_lqr(Q, R, kc));
+  const Mat6 A = vcp_A_c() + kc * Mat6::Identity();
+  const Mat63 B = vcp_B_c();
+  const Mat6 sym_Q = 0.5 * (Q + Q.transpose());
+  const Mat6 PGP = lqr.P * B * R.llt().solve(B.transpose() * lqr.P);
+  const Mat6 res = A.transpose() * lqr.P + lqr.P * A - PGP + sym_Q;
+  // the relative backward residual of CareResult::residual
+  EXPECT_LT(res.norm() / (sym_Q.norm() + 2 * (A.transpose() * lqr.P).norm() + PGP.norm()), 1e-7);
+  EXPECT_LT(Eigen::EigenSolver<Mat6>(vcp_A_c() - B * lqr.K).eigenvalues().real().maxCoeff(), -kc);
 }

@@ -92,8 +92,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string ctx = "A=" + format_matrix(A) + " B=" + format_matrix(B) + " Q=" + format_matrix(Q) +
                           " R=" + format_matrix(R) + " P=" + format_matrix(res.P);
   // Whatever the input, a returned solution is finite and symmetric, of the right shapes.
-  // (the residual itself may overflow for entries near 1e154: A = 5e153 gives P G P = inf)
-  FUZZ_CHECK(res.P.allFinite() && res.K.allFinite() && (std::isfinite(res.residual) || !sane), ctx);
+  // (the residual itself may overflow: A = 5e153 gives P G P = inf, and so does a nearly
+  // uncontrollable unstable mode, B = 6e-94, whose P = 5e187 is right)
+  const bool huge_P = res.P.allFinite() && res.P.cwiseAbs().maxCoeff() > 1e100;
+  FUZZ_CHECK(res.P.allFinite() && res.K.allFinite() && (std::isfinite(res.residual) || !sane || huge_P), ctx);
   FUZZ_CHECK(res.P.rows() == n && res.P.cols() == n && res.K.rows() == B.cols() && res.K.cols() == n, ctx);
   FUZZ_CHECK((res.P - res.P.transpose()).norm() <= 1e-12 * std::max(1.0, res.P.norm()), ctx);
   // For sane magnitudes it is PSD and stabilising. (Not beyond: with an entry of 1e29 in A the

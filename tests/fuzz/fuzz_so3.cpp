@@ -98,7 +98,7 @@ void check_quaternions(Bytes& in) {
   FUZZ_CHECK((quat_to_rot(quat_multiply(pu, qu)) - quat_to_rot(pu) * R).norm() <= 1e-13, ctx);
   if (bounded(w, Sane::rate)) {
     const Vec4 dq = quat_derivative(qu, w);
-    FUZZ_CHECK(dq.allFinite() && std::abs(dq.dot(qu)) <= 1e-15 * w.cwiseAbs().maxCoeff(),
+    FUZZ_CHECK(dq.allFinite() && std::abs(dq.dot(qu)) <= 1e-15 * w.cwiseAbs().maxCoeff() + 1e-300,  // subnormal w
                ctx + " w=" + format_matrix(w));
   }
 }

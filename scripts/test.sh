@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Sets up (scripts/setup.sh) and runs every test: the C++ GoogleTest suite and the installed-
-# package example (ctest), then the Python suite (pytest). Exits non-zero if any test fails.
+# package example (ctest), the Python suite (pytest), the C++ suite again under ASan + UBSan
+# (scripts/sanitize.sh), and the libFuzzer targets over their corpora and for a bounded time
+# (scripts/fuzz.sh; a fixed number of executions per target). Exits non-zero if any test fails.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 scripts/setup.sh
@@ -14,3 +16,6 @@ ctest --test-dir build/cpp --output-on-failure -j "$jobs"
 
 echo "[test] Python suite"
 python -m pytest -q
+
+scripts/sanitize.sh
+scripts/fuzz.sh

@@ -9,6 +9,7 @@ add_executable(vcpflight_tests
   test_equilibria.cpp
   test_riccati.cpp
   test_simulator.cpp
+  test_robustness.cpp
   test_so3.cpp
   test_trajectory.cpp
   test_validation.cpp

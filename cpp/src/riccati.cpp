@@ -41,8 +41,10 @@ MatrixXd solve_lyapunov(const MatrixXd& Ak, const MatrixXd& C) {
   return Eigen::Map<const MatrixXd>(x.data(), n, n);
 }
 
+// NaN when the QR algorithm does not converge (then nothing is claimed stable).
 double max_real_part(const MatrixXd& M) {
   Eigen::EigenSolver<MatrixXd> es(M, false);
+  if (es.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
   return es.eigenvalues().real().maxCoeff();
 }
 
@@ -84,15 +86,20 @@ CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::R
   std::string doubt;
   {
     Eigen::EigenSolver<MatrixXd> es(H, false);
-    if (es.info() != Eigen::Success) no_solution("the eigenvalues of the Hamiltonian matrix could not be computed");
-    Eigen::Index k = 0;
-    es.eigenvalues().real().cwiseAbs().minCoeff(&k);
-    const std::complex<double> lam = es.eigenvalues()(k);
-    if (std::abs(lam.real()) <= 1e-10 * std::max(1.0, Hnorm))
-      doubt = "the Hamiltonian matrix has the eigenvalue " + format_double(lam.real()) + " + " +
-              format_double(lam.imag()) +
-              "i on the imaginary axis (a mode of A on the imaginary axis that is uncontrollable from B or "
-              "unobservable from Q)";
+    // The QR algorithm may not converge on a badly scaled Hamiltonian; that is a doubt too, and
+    // the solve goes on (its own checks decide).
+    if (es.info() != Eigen::Success) {
+      doubt = "the eigenvalues of the Hamiltonian matrix could not be computed (badly scaled problem)";
+    } else {
+      Eigen::Index k = 0;
+      es.eigenvalues().real().cwiseAbs().minCoeff(&k);
+      const std::complex<double> lam = es.eigenvalues()(k);
+      if (std::abs(lam.real()) <= 1e-10 * std::max(1.0, Hnorm))
+        doubt = "the Hamiltonian matrix has the eigenvalue " + format_double(lam.real()) + " + " +
+                format_double(lam.imag()) +
+                "i on the imaginary axis (a mode of A on the imaginary axis that is uncontrollable from B "
+                "or unobservable from Q)";
+    }
   }
   const auto fail = [&](const std::string& why) { no_solution(doubt.empty() ? why : doubt); };
 

@@ -516,7 +516,8 @@ SimulationResult Simulator::run(const State& x0, double b_hat0) const {
       record(touts[next], Y);
       ++next;
     }
-    add_stats(cv.mem, res.stats);  } else {
+    add_stats(cv.mem, res.stats);
+  } else {
     const double dt = 1.0 / options_.sample_rate;
     double t_k = 0.0;
     bool failed = false;

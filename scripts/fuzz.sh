@@ -22,7 +22,10 @@ seconds=${VCPFLIGHT_FUZZ_SECONDS:-240}
 scale=${VCPFLIGHT_FUZZ_SCALE:-1}
 # executions per target, about 30 s each on this project's 2-core machines
 declare -A executions=([fuzz_plant]=150000 [fuzz_so3]=150000 [fuzz_vcp_transform]=50000 [fuzz_care]=20000
-  [fuzz_controller]=7000)
+  [fuzz_controller]=7000 [fuzz_simulator]=2000)
+# extra libFuzzer flags: the simulator target runs too few inputs for libFuzzer's slow growth of
+# the input length (from a few bytes) to reach the options and the state, so it starts at max_len
+declare -A extra_flags=([fuzz_simulator]="-len_control=0")
 seed=${VCPFLIGHT_FUZZ_SEED:-1}
 out=build/fuzz
 
@@ -44,7 +47,8 @@ fuzz_one() {
   local n=$(( ${executions[$t]:-20000} * scale ))
   rm -rf "$out/corpus/$t"
   mkdir -p "$out/corpus/$t"
-  if "$out/tests/fuzz/$t" -seed="$seed" -runs="$n" -max_total_time="$seconds" -max_len=1024 -timeout=10 -rss_limit_mb=2048 \
+  # shellcheck disable=SC2086  # the extra flags are words
+  if "$out/tests/fuzz/$t" ${extra_flags[$t]:-} -seed="$seed" -runs="$n" -max_total_time="$seconds" -max_len=1024 -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$out/findings/$t-" "$out/corpus/$t" "tests/fuzz/corpus/$t" \
     >"$out/logs/$t.log" 2>&1; then
     local runs

@@ -3,7 +3,7 @@
 # VCPFLIGHT_SANITIZERS=address,undefined adds the sanitizers); scripts/fuzz.sh builds and runs
 # them. With another compiler they are linked with replay_main.cpp, which runs the inputs it is
 # given. Either way ctest replays each target's committed corpus tests/fuzz/corpus/<target>.
-set(VCPFLIGHT_FUZZ_TARGETS fuzz_care fuzz_controller fuzz_plant fuzz_so3 fuzz_vcp_transform)
+set(VCPFLIGHT_FUZZ_TARGETS fuzz_care fuzz_controller fuzz_plant fuzz_simulator fuzz_so3 fuzz_vcp_transform)
 
 set(_libfuzzer OFF)
 if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")

@@ -415,6 +415,11 @@ SimulationResult Simulator::run(const State& x0, double b_hat0) const {
     check(CVodeSetRootDirection(cv.mem, directions), "CVodeSetRootDirection");
   }
   if (options_.max_step > 0.0) check(CVodeSetMaxStep(cv.mem, options_.max_step), "CVodeSetMaxStep");
+  // With derivatives near the top of double (an absurd reference or vehicle), CVODE's initial
+  // step estimate underflows to h = 0, and CVODE then reports outputs it never integrated to
+  // (found by fuzz_simulator). A floor far below any step a real run takes (~1e-13 s after a
+  // restart) turns that into CV_ERR_FAILURE at t = 0.
+  check(CVodeSetMinStep(cv.mem, 1e-100), "CVodeSetMinStep");
   if (options_.method == Method::Adams) {
     cv.nls = SUNNonlinSol_FixedPoint(cv.y, 0, cv.ctx);
     check(CVodeSetNonlinearSolver(cv.mem, cv.nls), "CVodeSetNonlinearSolver");

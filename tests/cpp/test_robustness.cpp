@@ -192,3 +192,27 @@ TEST(Robustness, VcpLqrAcceptsAnAccurateSolutionOfAnIllConditionedDesign) {
   EXPECT_LT(res.norm() / (sym_Q.norm() + 2 * (A.transpose() * lqr.P).norm() + PGP.norm()), 1e-7);
   EXPECT_LT(Eigen::EigenSolver<Mat6>(vcp_A_c() - B * lqr.K).eigenvalues().real().maxCoeff(), -kc);
 }
+
+TEST(Robustness, SimulatorReportsNoOutputItDidNotIntegrateTo) {
+  // fuzz_simulator: a set point at 1e300 m makes omega_dot ~ 3e303 rad/s^2; CVODE's initial step
+  // estimate underflowed to h = 0 and CVODE returned the outputs at 1 and 2 ms with the initial
+  // state, as if integrated, before failing with CV_ILL_INPUT. Now the run fails at t = 0.
+  const VehicleParams p = VehicleParams::robobee();
+  const VcpController c(p, Gains::paper(0.0));
+  SimulationOptions o;
+  o.t_final = 0.02;
+  for (const double phi : {1e300, 1e250}) {
+    SetPoint sp;
+    sp.phi0 = Vec3(phi, 0.0, 0.0);
+    for (const ControllerKind kind : {ControllerKind::Pfl, ControllerKind::Adaptive}) {
+      State x0;
+      x0.r = Vec3(0.0, 0.0, 0.05);
+      const SimulationResult res = Simulator(p, c, kind, sp, o).run(x0, Gains::paper(0.0).b_lower);
+      EXPECT_FALSE(res.success);
+      ASSERT_EQ(res.t.size(), 1u) << res.message;
+      EXPECT_EQ(res.t[0], 0.0);
+      EXPECT_EQ(res.t_end, 0.0);
+      EXPECT_FALSE(res.message.empty());
+    }
+  }
+}

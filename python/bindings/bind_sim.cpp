@@ -11,6 +11,7 @@
 #include "vcpflight/simulator.hpp"
 #include "vcpflight/trajectory.hpp"
 #include "vcpflight/validation.hpp"
+#include "vcpflight/validation.hpp"
 
 namespace vcpflight::bindings {
 
@@ -393,15 +394,21 @@ void bind_simulation(py::module_& m) {
   py::class_<PaperScenario>(m, "PaperScenario",
                             "The paper's section 7.2 scenario: RoboBee, the paper's gains with k_c, the Lissajous\n"
                             "reference (35)-(37), r(0) = (0, 0, 0.05), R(0) = rotation of pi/4 about x, 10 s.")
-      .def_static("make", &PaperScenario::make, py::arg("k_c") = 0.0)
+      .def_static("make", &PaperScenario::make, py::arg("k_c") = 0.0,
+                  "The scenario with the k_c shift of section 7.1 (the paper runs 0 and 3).")
       .def_readonly("plant", &PaperScenario::plant)
       .def_readonly("gains", &PaperScenario::gains)
       .def_readonly("reference", &PaperScenario::reference)
       .def_readonly("options", &PaperScenario::options)
       .def_readonly("x0", &PaperScenario::x0)
       .def_readonly("b_hat0", &PaperScenario::b_hat0)
-      .def("simulator", &PaperScenario::simulator)
-      .def("run", &PaperScenario::run, py::call_guard<py::gil_scoped_release>());
+      .def("simulator", &PaperScenario::simulator, "The Simulator of this scenario (adaptive controller).")
+      .def("run", &PaperScenario::run, py::call_guard<py::gil_scoped_release>(),
+           "Runs the scenario from x0 with b_hat0 and returns the SimulationResult.")
+      .def("__repr__", [](const PaperScenario& s) {
+        return "PaperScenario(k_c=" + format_double(s.gains.k_c) + ", b_hat0=" + format_double(s.b_hat0) +
+               ", t_final=" + format_double(s.options.t_final) + ", reference=" + s.reference.repr() + ")";
+      });
 }
 
 }  // namespace

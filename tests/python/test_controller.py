@@ -78,6 +78,20 @@ def test_objects_pickle_and_repr(paper_controller):
         assert repr(back) == repr(obj)
     assert "k_p=" in repr(paper_controller)
     assert repr(vf.VehicleParams()).startswith("VehicleParams(m=8.1e-05")
+    assert repr(vf.PaperScenario.make(3.0)).startswith("PaperScenario(k_c=3, b_hat0=8e-05, t_final=10, reference=Lissajous(")
+
+
+def test_every_bound_class_has_its_own_repr():
+    import inspect
+
+    import vcpflight._core as core
+
+    missing = [
+        name
+        for name, cls in inspect.getmembers(core, inspect.isclass)
+        if not issubclass(cls, BaseException) and "__repr__" not in cls.__dict__
+    ]
+    assert missing == []
 
 
 def test_lemma2_objects(paper_controller):

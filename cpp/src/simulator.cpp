@@ -63,7 +63,11 @@ void SimulationOptions::validate() const {
   require_positive(atol, "options.atol");
   require_positive(atol_b_hat, "options.atol_b_hat");
   if (max_steps <= 0) throw_invalid("options.max_steps must be > 0, got " + std::to_string(max_steps));
-  require_nonnegative(max_step, "options.max_step");
+  // 0 or a step no run would go below: CVODE works with 1 / max_step, which overflows for a
+  // subnormal one, and the minimum step (1e-100 s, below) must stay under it.
+  if (!(max_step == 0.0 || (std::isfinite(max_step) && max_step >= kMinMaxStep)))
+    throw_invalid("options.max_step must be 0 (no limit) or finite and >= " + format_double(kMinMaxStep) + " s, got " +
+                  format_double(max_step));
   require_positive(sample_rate, "options.sample_rate");
   if (!(divergence_limit > 0.0))  // +inf: no limit
     throw_invalid("options.divergence_limit must be > 0 (inf: no limit), got " + format_double(divergence_limit));

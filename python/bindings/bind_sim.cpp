@@ -228,7 +228,7 @@ void bind_simulation(py::module_& m) {
            "t_final [s] > 0; output_dt [s] > 0 (used when output_times is None); output_times: increasing,\n"
            "in [0, t_final]; method 'adams' (non-stiff, fixed-point) or 'bdf' (Newton, dense); rtol > 0;\n"
            "atol > 0 on r [m], q, v [m/s], omega [rad/s]; atol_b_hat > 0 [N s/m]; max_steps > 0 between\n"
-           "outputs; max_step [s] >= 0 (0: none); mode 'continuous' or 'sampled' (zero-order hold at\n"
+           "outputs; max_step [s] 0 (none) or >= 1e-12; mode 'continuous' or 'sampled' (zero-order hold at\n"
            "sample_rate [Hz], CVODE re-initialised each sample); divergence_limit on |r|, |v|, |omega|;\n"
            "limits: InputLimits (None: no actuator limits).")
       .def_readonly("t_final", &SimulationOptions::t_final)

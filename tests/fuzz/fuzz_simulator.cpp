@@ -116,7 +116,8 @@ OptionsCase read_options(Bytes& in) {
   e.add(positive(o.atol), "options.atol");
   e.add(positive(o.atol_b_hat), "options.atol_b_hat");
   e.add(o.max_steps > 0 ? Verdict::valid : Verdict::invalid, "options.max_steps");
-  e.add(nonnegative(o.max_step), "options.max_step");
+  e.add(o.max_step == 0.0 || (std::isfinite(o.max_step) && o.max_step >= 1e-12) ? Verdict::valid : Verdict::invalid,
+        "options.max_step");
   e.add(positive(o.sample_rate), "options.sample_rate");
   e.add(o.divergence_limit > 0.0 ? Verdict::valid : Verdict::invalid, "options.divergence_limit");
   for (std::size_t i = 0; i < o.output_times.size(); ++i) {
@@ -210,6 +211,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     for (std::size_t i = 0; i + 1 < n; ++i) FUZZ_CHECK(res.t[i] == asked[i], "output " + std::to_string(i) + " before the failure");
     FUZZ_CHECK(n == 0 || res.t_end == res.t.back(), "t_end is not the last output");
   }
+  // outputs after t = 0 come from steps of nonzero size (CVODE once returned them after an
+  // initial step that underflowed to 0)
+  if (n >= 2) FUZZ_CHECK(res.stats.steps > 0 && res.stats.last_step > 0.0, "outputs after t = 0 without a step of size > 0");
   FUZZ_CHECK(res.stats.steps >= 0 && res.stats.rhs_evaluations >= 0 && res.stats.wall_time >= 0.0, "statistics");
   return 0;
 }

@@ -182,6 +182,10 @@ def test_options_validation_messages():
         vf.SimulationOptions(mode="zoh")
     with pytest.raises(ValueError, match="options.sample_rate must be finite and > 0"):
         vf.SimulationOptions(sample_rate=0)
+    for bad in (-1.0, 1e-310, float("inf")):  # CVODE inverts max_step; 1e-310 would overflow
+        with pytest.raises(ValueError, match=r"options.max_step must be 0 \(no limit\) or finite and >= 1e-12 s"):
+            vf.SimulationOptions(max_step=bad)
+    assert vf.SimulationOptions(max_step=1e-12).max_step == 1e-12
     s = vf.PaperScenario.make(0.0)
     with pytest.raises(ValueError, match=r"b_hat0 must lie in I_b = \[8e-05, 0.0008\], got 0.001"):
         s.simulator().run(s.x0, 1e-3)

@@ -67,7 +67,8 @@ struct SimulationOptions {
   double atol = 1e-10;              ///< absolute tolerance on r [m], q, v [m/s], omega [rad/s], > 0
   double atol_b_hat = 1e-14;        ///< absolute tolerance on b_hat [N s/m], > 0
   long max_steps = 100000;          ///< CVODE steps allowed between two outputs (or samples), > 0
-  double max_step = 0.0;            ///< largest step [s]; 0: no limit
+  double max_step = 0.0;            ///< largest step [s]: 0 (no limit) or >= kMinMaxStep
+  static constexpr double kMinMaxStep = 1e-12;  ///< the smallest max_step accepted [s]
   ControlMode mode = ControlMode::Continuous;
   double sample_rate = 1e4;         ///< controller rate [Hz] in sampled mode, > 0
   /// The run stops (success = false, flag CV_ROOT_RETURN, found by CVODE's rootfinding) when

@@ -463,7 +463,18 @@ SimulationResult Simulator::run(const State& x0, double b_hat0) const {
 
   // A CVODE failure (flag < 0) or the divergence root (CV_ROOT_RETURN): the run stops there,
   // keeping every output so far and, last, the state where it stopped.
+  // The state CVODE was last (re)initialised with, and when: CVODE's y after a failure is its last
+  // accepted state, except when no step was accepted since, where it is CVODE's scratch
+  // (fuzz_simulator saw a zero quaternion and a zeroed velocity after a failure in the initial
+  // step-size estimate) and the state reached is this one.
+  Vector y_init = Y;
+  double t_init = 0.0;
   auto stop = [&](int flag, double tret) {
+    long steps_since_init = 0;
+    if (flag < 0 && CVodeGetNumSteps(cv.mem, &steps_since_init) == CV_SUCCESS && steps_since_init == 0) {
+      Y = y_init;
+      tret = t_init;
+    }
     res.success = false;
     res.flag = flag;
     char* name = CVodeGetReturnFlagName(flag);
@@ -519,6 +530,8 @@ SimulationResult Simulator::run(const State& x0, double b_hat0) const {
         }
         add_stats(cv.mem, res.stats);
         check(CVodeReInit(cv.mem, tret, cv.y), "CVodeReInit");
+        y_init = Y;
+        t_init = tret;
         ++res.stats.projection_events;
         if (tret < touts[next]) continue;
       }
@@ -535,6 +548,8 @@ SimulationResult Simulator::run(const State& x0, double b_hat0) const {
       if (k > 0) {
         add_stats(cv.mem, res.stats);
         check(CVodeReInit(cv.mem, t_k, cv.y), "CVodeReInit");
+        y_init = Y;
+        t_init = t_k;
         ++res.stats.reinitialisations;
       }
       check(CVodeSetStopTime(cv.mem, t_next), "CVodeSetStopTime");

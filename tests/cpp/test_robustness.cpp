@@ -216,3 +216,32 @@ TEST(Robustness, SimulatorReportsNoOutputItDidNotIntegrateTo) {
     }
   }
 }
+
+TEST(Robustness, SimulatorFailingInItsFirstStepReturnsTheInitialState) {
+  // fuzz_simulator: |omega| ~ 5e141 rad/s makes CVODE fail in its initial step-size estimate,
+  // after which its output vector is scratch; the run returned that scratch (a zero quaternion,
+  // so R = NaN, or v_z zeroed) as the state at t = 0 when t = 0 was not an output time.
+  const VehicleParams p = VehicleParams::robobee();
+  const VcpController c(p, Gains::paper(0.0));
+  State x0;
+  x0.r = Vec3(1.0, 2.0, 3.0);
+  x0.v = Vec3(0.0, -100.0, -100.0);
+  x0.omega = Vec3(0.0, 1e127, 5e141);
+  for (const Method method : {Method::Adams, Method::Bdf}) {
+    for (const ControlMode mode : {ControlMode::Continuous, ControlMode::Sampled}) {
+      SimulationOptions o;
+      o.t_final = 0.04;
+      o.output_times = {0.01};
+      o.method = method;
+      o.mode = mode;
+      const SimulationResult res = Simulator(p, c, ControllerKind::Pfl, SetPoint(), o).run(x0, p.b_w);
+      EXPECT_FALSE(res.success);
+      ASSERT_EQ(res.t.size(), 1u) << res.message;
+      EXPECT_EQ(res.t[0], 0.0);
+      EXPECT_EQ(res.x[0].r, x0.r);
+      EXPECT_EQ(res.x[0].v, x0.v);
+      EXPECT_EQ(res.x[0].omega, x0.omega);
+      EXPECT_LT((res.x[0].R - Mat3::Identity()).norm(), 1e-15);
+    }
+  }
+}

@@ -27,6 +27,8 @@ const std::array<VcpController, 2>& controllers() {
   return c;
 }
 
+Verdict finite_number(double v) { return std::isfinite(v) ? Verdict::valid : Verdict::invalid; }
+
 struct ReferenceTrajectoryCase {
   ReferenceTrajectory ref;
   Expect expect;
@@ -55,13 +57,13 @@ ReferenceTrajectoryCase read_reference_trajectory(Bytes& in) {
     l.z = in.real(-1.0, 1.0, l.z);
   }
   c.expect.add(nonnegative(l.r_d), "lissajous.r_d");
-  c.expect.add(std::isfinite(l.a) ? Verdict::valid : Verdict::invalid, "lissajous.a");
-  c.expect.add(std::isfinite(l.b) ? Verdict::valid : Verdict::invalid, "lissajous.b");
+  c.expect.add(finite_number(l.a), "lissajous.a");
+  c.expect.add(finite_number(l.b), "lissajous.b");
   c.expect.add(positive(l.period), "lissajous.period");
-  c.expect.add(std::isfinite(l.delta) ? Verdict::valid : Verdict::invalid, "lissajous.delta");
-  c.expect.add(std::isfinite(l.x0) ? Verdict::valid : Verdict::invalid, "lissajous.x0");
-  c.expect.add(std::isfinite(l.y0) ? Verdict::valid : Verdict::invalid, "lissajous.y0");
-  c.expect.add(std::isfinite(l.z) ? Verdict::valid : Verdict::invalid, "lissajous.z");
+  c.expect.add(finite_number(l.delta), "lissajous.delta");
+  c.expect.add(finite_number(l.x0), "lissajous.x0");
+  c.expect.add(finite_number(l.y0), "lissajous.y0");
+  c.expect.add(finite_number(l.z), "lissajous.z");
   c.sane = l.r_d <= 1.0 && std::abs(l.a) <= 10.0 && std::abs(l.b) <= 10.0 && l.period >= 0.01 && l.period <= 1e3 &&
            std::abs(l.delta) <= 10.0 && std::abs(l.x0) <= 10.0 && std::abs(l.y0) <= 10.0 && std::abs(l.z) <= 10.0;
   c.ref = l;
@@ -185,7 +187,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (i > 0) FUZZ_CHECK(res.t[i] > res.t[i - 1], "output times not increasing at " + std::to_string(i));
     const State& x = res.x[i];
     FUZZ_CHECK(x.r.allFinite() && x.v.allFinite() && x.omega.allFinite(), "non-finite state at " + std::to_string(i));
-    FUZZ_CHECK(is_rotation(x.R), "R is not a rotation to 1e-12 at output " + std::to_string(i));
+    FUZZ_CHECK(is_rotation(x.R), "R is not a rotation to 1e-12 at output " + std::to_string(i) + " (t = " + format_double(res.t[i]) +
+                                        "): " + format_matrix(x.R) + ", |q| = " + format_double(res.quaternion_norm[i]));
     // the outputs computed from the state (u, xi, V) may overflow for absurd magnitudes only
     if (sane)
       FUZZ_CHECK(std::isfinite(res.b_hat[i]) && res.u[i].allFinite() && res.xi[i].allFinite() && std::isfinite(res.V[i]) &&
@@ -193,7 +196,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                "non-finite output at " + std::to_string(i));
     if (kind == ControllerKind::Adaptive)
       FUZZ_CHECK(res.b_hat[i] >= g.b_lower && res.b_hat[i] <= g.b_upper, "b_hat outside I_b at " + std::to_string(i));
-    if (opt.o.limits.active()) {
+    if (opt.o.limits.active() && res.u[i].allFinite()) {  // NaN (from an absurd reference) passes clamping
       const Input& u = res.u[i];
       FUZZ_CHECK(u(0) >= opt.o.limits.thrust_min && u(0) <= opt.o.limits.thrust_max &&
                      std::abs(u(1)) <= opt.o.limits.torque_max && std::abs(u(2)) <= opt.o.limits.torque_max &&

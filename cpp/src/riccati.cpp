@@ -84,12 +84,14 @@ CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::R
   // 1.9e5), R_c = diag(1e-6, 0.01, 0.01), k_c = 3). The solve goes on; a doubt is the reason given
   // if it then fails, and only an accurate solution clears it (below).
   std::string doubt;
+  bool doubt_is_weak = false;  // only that QR did not converge: a later, more specific doubt replaces it
   {
     Eigen::EigenSolver<MatrixXd> es(H, false);
     // The QR algorithm may not converge on a badly scaled Hamiltonian; that is a doubt too, and
     // the solve goes on (its own checks decide).
     if (es.info() != Eigen::Success) {
       doubt = "the eigenvalues of the Hamiltonian matrix could not be computed (badly scaled problem)";
+      doubt_is_weak = true;
     } else {
       Eigen::Index k = 0;
       es.eigenvalues().real().cwiseAbs().minCoeff(&k);
@@ -134,7 +136,7 @@ CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::R
   rhs << -(Z.topLeftCorner(n, n) + I), -Z.bottomLeftCorner(n, n);
   Eigen::ColPivHouseholderQR<MatrixXd> qr(lhs);
   qr.setThreshold(1e-10);
-  if (qr.rank() < n && doubt.empty())
+  if (qr.rank() < n && (doubt.empty() || doubt_is_weak))
     doubt = "(A, B) is not stabilisable: the stable invariant subspace of the Hamiltonian matrix is not the "
             "graph of a matrix (rank " +
             std::to_string(qr.rank()) + " < n = " + std::to_string(n) + " at the relative threshold 1e-10)";
@@ -170,6 +172,7 @@ CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::R
 
   const MatrixXd Acl = A - G * P;
   const double re = max_real_part(Acl);
+  if (std::isnan(re)) fail("the eigenvalues of A - B K for the computed P could not be computed (badly scaled problem)");
   if (!(re < 0.0))
     fail("the computed P does not stabilise A - B K (largest real part of an eigenvalue " + format_double(re) +
          "); (A, B) is probably not stabilisable");

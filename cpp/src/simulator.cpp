@@ -69,6 +69,10 @@ void SimulationOptions::validate() const {
     throw_invalid("options.max_step must be 0 (no limit) or finite and >= " + format_double(kMinMaxStep) + " s, got " +
                   format_double(max_step));
   require_positive(sample_rate, "options.sample_rate");
+  if (output_times.empty() && t_final / output_dt > kMaxOutputs)
+    throw_invalid("options.output_dt must give at most " + format_double(kMaxOutputs) + " outputs over t_final = " +
+                  format_double(t_final) + " s, got output_dt = " + format_double(output_dt) +
+                  " s (a larger output_dt, or options.output_times)");
   if (!(divergence_limit > 0.0))  // +inf: no limit
     throw_invalid("options.divergence_limit must be > 0 (inf: no limit), got " + format_double(divergence_limit));
   for (std::size_t i = 0; i < output_times.size(); ++i) {
@@ -211,6 +215,11 @@ int rhs_callback(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
   auto* d = static_cast<RunData*>(user);
   const Eigen::Map<const Vector> Y(N_VGetArrayPointer(y));
   Eigen::Map<Vector> Yd(N_VGetArrayPointer(ydot));
+  if (!std::isfinite(t)) {
+    d->failure = "CVODE's step size became NaN (its initial step estimate broke down: the derivatives at the "
+                 "state it started from are too large for double)";
+    return -1;
+  }
   if (!Y.allFinite()) {
     d->failure = "the right-hand side was asked for a non-finite state at t = " + format_double(t);
     return -1;
@@ -421,8 +430,9 @@ SimulationResult Simulator::run(const State& x0, double b_hat0) const {
   if (options_.max_step > 0.0) check(CVodeSetMaxStep(cv.mem, options_.max_step), "CVodeSetMaxStep");
   // With derivatives near the top of double (an absurd reference or vehicle), CVODE's initial
   // step estimate underflows to h = 0, and CVODE then reports outputs it never integrated to
-  // (found by fuzz_simulator). A floor far below any step a real run takes (~1e-13 s after a
-  // restart) turns that into CV_ERR_FAILURE at t = 0.
+  // (found by fuzz_simulator). With a floor (far below any step a real run takes, ~1e-13 s after
+  // a restart) CVODE scales that h = 0 up to it as 0 x inf = NaN, and the right-hand side,
+  // asked for t = NaN, stops the run at t = 0 (rhs_callback says why).
   check(CVodeSetMinStep(cv.mem, 1e-100), "CVodeSetMinStep");
   if (options_.method == Method::Adams) {
     cv.nls = SUNNonlinSol_FixedPoint(cv.y, 0, cv.ctx);

@@ -11,7 +11,6 @@
 #include "vcpflight/simulator.hpp"
 #include "vcpflight/trajectory.hpp"
 #include "vcpflight/validation.hpp"
-#include "vcpflight/validation.hpp"
 
 namespace vcpflight::bindings {
 
@@ -225,7 +224,7 @@ void bind_simulation(py::module_& m) {
            py::arg("atol") = d.atol, py::arg("atol_b_hat") = d.atol_b_hat, py::arg("max_steps") = d.max_steps,
            py::arg("max_step") = d.max_step, py::arg("mode") = "continuous", py::arg("sample_rate") = d.sample_rate,
            py::arg("divergence_limit") = d.divergence_limit, py::arg("limits") = nullptr,
-           "t_final [s] > 0; output_dt [s] > 0 (used when output_times is None); output_times: increasing,\n"
+           "t_final [s] > 0; output_dt [s] > 0 (used when output_times is None; at most 1e7 outputs); output_times: increasing,\n"
            "in [0, t_final]; method 'adams' (non-stiff, fixed-point) or 'bdf' (Newton, dense); rtol > 0;\n"
            "atol > 0 on r [m], q, v [m/s], omega [rad/s]; atol_b_hat > 0 [N s/m]; max_steps > 0 between\n"
            "outputs; max_step [s] 0 (none) or >= 1e-12; mode 'continuous' or 'sampled' (zero-order hold at\n"

@@ -196,7 +196,9 @@ TEST(Robustness, VcpLqrAcceptsAnAccurateSolutionOfAnIllConditionedDesign) {
 TEST(Robustness, SimulatorReportsNoOutputItDidNotIntegrateTo) {
   // fuzz_simulator: a set point at 1e300 m makes omega_dot ~ 3e303 rad/s^2; CVODE's initial step
   // estimate underflowed to h = 0 and CVODE returned the outputs at 1 and 2 ms with the initial
-  // state, as if integrated, before failing with CV_ILL_INPUT. Now the run fails at t = 0.
+  // state, as if integrated, before failing with CV_ILL_INPUT. Now the run fails at t = 0, saying
+  // why (the minimum step turns h = 0 into NaN, which the right-hand side refuses, or is itself
+  // tried and gives non-finite derivatives).
   const VehicleParams p = VehicleParams::robobee();
   const VcpController c(p, Gains::paper(0.0));
   SimulationOptions o;
@@ -212,7 +214,9 @@ TEST(Robustness, SimulatorReportsNoOutputItDidNotIntegrateTo) {
       ASSERT_EQ(res.t.size(), 1u) << res.message;
       EXPECT_EQ(res.t[0], 0.0);
       EXPECT_EQ(res.t_end, 0.0);
-      EXPECT_FALSE(res.message.empty());
+      // "... CVODE's step size became NaN (its initial step estimate broke down ...)" or, when the
+      // minimum step itself was tried, "... the right-hand side became non-finite at t = 1e-100"
+      EXPECT_EQ(res.message.rfind("CVODE stopped at t = 0 with ", 0), 0u) << res.message;
     }
   }
 }

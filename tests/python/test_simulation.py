@@ -186,6 +186,9 @@ def test_options_validation_messages():
         with pytest.raises(ValueError, match=r"options.max_step must be 0 \(no limit\) or finite and >= 1e-12 s"):
             vf.SimulationOptions(max_step=bad)
     assert vf.SimulationOptions(max_step=1e-12).max_step == 1e-12
+    with pytest.raises(ValueError, match=r"options.output_dt must give at most 10000000 outputs over t_final = 1e\+300 s"):
+        vf.SimulationOptions(t_final=1e300)
+    assert len(vf.SimulationOptions(t_final=1e300, output_times=[0.0, 1.0]).output_times) == 2
     s = vf.PaperScenario.make(0.0)
     with pytest.raises(ValueError, match=r"b_hat0 must lie in I_b = \[8e-05, 0.0008\], got 0.001"):
         s.simulator().run(s.x0, 1e-3)

@@ -60,7 +60,7 @@ struct InputLimits {
 /// Options of a simulation. SI units.
 struct SimulationOptions {
   double t_final = 10.0;            ///< final time [s], > 0 (the run starts at t = 0)
-  double output_dt = 1e-3;          ///< output spacing [s] when output_times is empty, > 0
+  double output_dt = 1e-3;          ///< output spacing [s] when output_times is empty, > 0, t_final / output_dt <= kMaxOutputs
   std::vector<double> output_times; ///< explicit output times in [0, t_final], strictly increasing
   Method method = Method::Adams;
   double rtol = 1e-8;               ///< CVODE relative tolerance, > 0
@@ -69,6 +69,7 @@ struct SimulationOptions {
   long max_steps = 100000;          ///< CVODE steps allowed between two outputs (or samples), > 0
   double max_step = 0.0;            ///< largest step [s]: 0 (no limit) or >= kMinMaxStep
   static constexpr double kMinMaxStep = 1e-12;  ///< the smallest max_step accepted [s]
+  static constexpr double kMaxOutputs = 1e7;    ///< the most outputs t_final / output_dt may ask for
   ControlMode mode = ControlMode::Continuous;
   double sample_rate = 1e4;         ///< controller rate [Hz] in sampled mode, > 0
   /// The run stops (success = false, flag CV_ROOT_RETURN, found by CVODE's rootfinding) when

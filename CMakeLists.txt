@@ -27,7 +27,7 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(SUNDIALS REQUIRED)
 find_package(Threads REQUIRED)  # the thread pool of batch.cpp
-foreach(_t SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
+foreach(_t SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
   if(NOT TARGET ${_t})
     message(FATAL_ERROR "SUNDIALS was found (${SUNDIALS_DIR}) but has no target ${_t}")
   endif()
@@ -53,6 +53,10 @@ if(VCPFLIGHT_BUILD_FUZZERS AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 function(vcpflight_project_target target)
   target_compile_options(${target} PRIVATE -Wall -Wextra ${_vcpflight_fuzz_coverage})
+  # GCC 12 at -O3 reports the members of a std::variant alternative copied out of PluginController
+  # as "may be used uninitialized" (a false positive: the variant's index selects an initialised
+  # alternative); it stopped the Release benchmark build.
+  target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
   if(VCPFLIGHT_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
@@ -75,6 +79,7 @@ add_library(vcpflight STATIC
   cpp/src/controller.cpp
   cpp/src/design.cpp
   cpp/src/dynamics.cpp
+  cpp/src/eigenvalues.cpp
   cpp/src/estimator.cpp
   cpp/src/feasibility.cpp
   cpp/src/flapping.cpp
@@ -98,14 +103,17 @@ target_include_directories(vcpflight PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>
   $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(vcpflight PUBLIC Eigen3::Eigen SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
-                                       SUNDIALS::sunlinsoldense)
+target_link_libraries(vcpflight PUBLIC Eigen3::Eigen SUNDIALS::cvode SUNDIALS::arkode SUNDIALS::nvecserial
+                                       SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
 target_link_libraries(vcpflight PUBLIC Threads::Threads)
 target_compile_features(vcpflight PUBLIC cxx_std_17)
 vcpflight_project_target(vcpflight)
 
 include(GNUInstallDirs)
-if(NOT DEFINED SKBUILD)
+# The C++ package (library, headers, CMake config) is not installed into the wheel; in the Python
+# build tree it is when the tests are built there too (scripts/test.sh builds the C++ suite in
+# build/python, so that the core library is compiled once; installed_package_example installs it).
+if(NOT DEFINED SKBUILD OR VCPFLIGHT_BUILD_TESTS)
   include(CMakePackageConfigHelpers)
   install(TARGETS vcpflight EXPORT vcpflightTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}

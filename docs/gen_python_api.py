@@ -3,6 +3,7 @@
 Run by docs/conf.py at every build. Every name of ``vcpflight.__all__`` is documented (autodoc,
 from the docstrings of the Python code and of the compiled ``vcpflight._core``), grouped by topic;
 a name that no group lists lands in "Other names", so a new export is never left out. Then the
+stability analysis, ``vcpflight.analysis``, every name of its ``__all__``; then the other
 submodules: units, gain design, the studies, the viewer.
 """
 
@@ -75,41 +76,14 @@ GROUPS: list[tuple[str, str, list[str]]] = [
             "GeometricGains",
             "CascadeController",
             "CascadeGains",
+            "attitude_error",
+            "attitude_error_function",
         ],
     ),
     (
         "Riccati equation",
         "The CARE solver and the LQR design with the k_c shift.",
         ["solve_care", "CareResult", "vcp_lqr", "LqrResult", "NoStabilizingSolutionError"],
-    ),
-    (
-        "Stability analysis",
-        "Lyapunov functions (23)-(27), Lemma 2, the sets (21)-(22), the linearisation (29).",
-        [
-            "lyapunov_nu",
-            "lyapunov_V",
-            "lyapunov_V_dot",
-            "lyapunov_P_v",
-            "lyapunov_P_f",
-            "lemma2_S",
-            "lemma2_bound",
-            "lemma2_bound_max",
-            "lemma2_exact_threshold",
-            "zero_dynamics_h",
-            "zero_dynamics_g1",
-            "EquilibriumSet",
-            "equilibrium_point",
-            "equilibrium_set_distance",
-            "SetDistance",
-            "regulation_set_distance",
-            "closed_loop_linearisation",
-            "closed_loop_linearisation_analytic",
-            "linearisation_eq29",
-            "Linearisation",
-            "TangentCoordinates",
-            "attitude_error",
-            "attitude_error_function",
-        ],
     ),
     (
         "References and scenarios",
@@ -124,8 +98,13 @@ GROUPS: list[tuple[str, str, list[str]]] = [
             "SimulationOptions",
             "SimulationResult",
             "InputLimits",
+            "Method",
+            "ControlMode",
+            "ControllerKind",
             "Trajectory",
             "BatchRunner",
+            "RegulationStudy",
+            "OutcomeCriteria",
             "sample_seed",
             "outcome_names",
             "OUTCOMES",
@@ -150,10 +129,12 @@ GROUPS: list[tuple[str, str, list[str]]] = [
             "PositionFilterParams",
             "PositionFilter",
             "Gust",
+            "GustShape",
             "TurbulenceParams",
             "Turbulence",
             "WindField",
             "RobustAdaptation",
+            "AdaptationModification",
         ],
     ),
     (
@@ -167,6 +148,7 @@ GROUPS: list[tuple[str, str, list[str]]] = [
             "DriveMap",
             "DragIdentification",
             "FlappingOptions",
+            "StateSampling",
             "FlappingResult",
             "FlappingSimulator",
             "cycle_average",
@@ -199,6 +181,23 @@ def _directive(obj: object) -> str:
     if callable(obj):
         return "autofunction"
     return "autodata"
+
+
+def _analysis_section() -> list[str]:
+    """The submodule vcpflight.analysis: its docstring (the rule of what is in it), then each name."""
+    from vcpflight import analysis
+
+    title = "Stability analysis: ``vcpflight.analysis``"
+    out = [title, "-" * len(title), "", ".. automodule:: vcpflight.analysis", "", ".. autosummary::", ""]
+    out += [f"   {n}" for n in analysis.__all__]
+    out.append("")
+    for n in analysis.__all__:
+        d = _directive(getattr(analysis, n))
+        out.append(f".. {d}:: {n}")
+        if d == "autoclass":
+            out += ["   :members:", "   :undoc-members:"]
+        out.append("")
+    return out
 
 
 def generate() -> str:
@@ -235,7 +234,8 @@ def generate() -> str:
             if d == "autoclass":
                 out += ["   :members:", "   :undoc-members:"]
             out.append("")
-    out += ["Modules", "-------", ""]
+    out += _analysis_section()
+    out += [".. currentmodule:: vcpflight", "", "Modules", "-------", ""]
     for m in MODULES:
         out += [f"``{m}``", "~" * (len(m) + 4), "", f".. automodule:: {m}", "   :members:", ""]
     return "\n".join(out)

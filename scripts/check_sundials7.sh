@@ -28,7 +28,7 @@ apt_opts=(-o Dir::Etc::SourceList="$out/apt/sources.list" -o Dir::Etc::SourcePar
   -o Dir::State::Lists="$out/apt/lists" -o Dir::Cache="$out/apt/cache" -o Debug::NoLocking=1)
 echo "[sundials7] fetching Debian 13's package lists into $out/apt"
 apt-get "${apt_opts[@]}" update >/dev/null
-packages=(libsundials-dev libsundials-core7 libsundials-cvode7 libsundials-nvecserial7 libsundials-sunlinsol5
+packages=(libsundials-dev libsundials-core7 libsundials-cvode7 libsundials-arkode6 libsundials-nvecserial7 libsundials-sunlinsol5
   libsundials-sunmatrix5)
 (cd "$out/debs" && apt-get "${apt_opts[@]}" download "${packages[@]}" 2>&1 | grep -v -e '^W: Download is performed unsandboxed' -e '^Get:' || true)
 rm -rf "$out/root"

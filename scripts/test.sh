@@ -14,13 +14,15 @@ jobs=${VCPFLIGHT_JOBS:-2}
 echo "[test] lint and format (scripts/lint.sh)"
 scripts/lint.sh
 
-echo "[test] C++ library and GoogleTest suite (build/cpp)"
-cmake -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DVCPFLIGHT_BUILD_TESTS=ON >/dev/null
-cmake --build build/cpp -j "$jobs"
-ctest --test-dir build/cpp --output-on-failure -j "$jobs"
+# The C++ suite is built in the Python package's build tree (build/python, Release), where
+# scripts/setup.sh has just compiled the core library for the extension: only the tests compile.
+echo "[test] C++ GoogleTest suite (build/python, beside the extension)"
+cmake -S . -B build/python -DVCPFLIGHT_BUILD_TESTS=ON >/dev/null
+cmake --build build/python -j "$jobs"
+ctest --test-dir build/python --output-on-failure -j "$jobs"
 
-echo "[test] Python suite"
-python -m pytest -q
+echo "[test] Python suite ($jobs processes, pytest-xdist)"
+python -m pytest -q -n "$jobs"
 
 echo "[test] documentation site (build/docs)"
 sphinx-build -q -W --keep-going -b html docs build/docs

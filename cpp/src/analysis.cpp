@@ -5,8 +5,7 @@
 #include <complex>
 #include <string>
 
-#include <Eigen/Eigenvalues>
-
+#include "eigenvalues.hpp"
 #include "vcpflight/riccati.hpp"
 #include "vcpflight/so3.hpp"
 #include "vcpflight/validation.hpp"
@@ -187,9 +186,7 @@ Linearisation with_eigenvalues(const Eigen::MatrixXd& A, Eigen::VectorXcd ev) {
   });
   return Linearisation{A, ev};
 }
-Linearisation with_eigenvalues(const Eigen::MatrixXd& A) {
-  return with_eigenvalues(A, Eigen::EigenSolver<Eigen::MatrixXd>(A, false).eigenvalues());
-}
+Linearisation with_eigenvalues(const Eigen::MatrixXd& A) { return with_eigenvalues(A, detail::general_eigenvalues(A)); }
 
 // The exact equilibrium at which both linearisations are taken, and the drag coefficients.
 struct ClosedLoopPoint {
@@ -344,6 +341,56 @@ Linearisation linearisation_eq29(const VehicleParams& p, double alpha, double k_
   Eigen::VectorXcd ev(6);
   ev << l1, l2, l1, l2, 0.0, -yaw;
   return with_eigenvalues(A, ev);
+}
+
+// --- the same, for a controller ---------------------------------------------------------------
+
+namespace {
+double model_b_w(const VcpController& c, std::optional<double> b_w) { return b_w ? *b_w : c.params().b_w; }
+}  // namespace
+
+Mat9 lyapunov_P_v(const VcpController& c) { return lyapunov_P_v(c.P(), c.k_p()); }
+
+Mat9 lyapunov_P_f(const VcpController& c, std::optional<double> b_w) {
+  return lyapunov_P_f(c.params(), c.gains().alpha, c.K(), c.gains().Q_c, c.k_p(), model_b_w(c, b_w));
+}
+
+Mat6 lemma2_S(const VcpController& c, std::optional<double> b_w) {
+  return lemma2_S(c.params(), c.gains().alpha, c.K(), model_b_w(c, b_w));
+}
+
+double lemma2_bound(const VcpController& c, std::optional<double> b_w) {
+  return lemma2_bound(c.params(), c.gains().alpha, c.K(), c.gains().Q_c, model_b_w(c, b_w));
+}
+
+double lemma2_bound_max(const VcpController& c) { return c.k_p_bound(); }
+
+double lemma2_exact_threshold(const VcpController& c, std::optional<double> b_w) {
+  return lemma2_exact_threshold(c.params(), c.gains().alpha, c.K(), c.gains().Q_c, model_b_w(c, b_w));
+}
+
+Vec3 zero_dynamics_h(const VcpController& c, const Mat3& R, const Vec3& omega, std::optional<double> b_w) {
+  return zero_dynamics_h(c.params(), c.gains().alpha, c.gains().k_w, R, omega, model_b_w(c, b_w));
+}
+
+Mat36 zero_dynamics_g1(const VcpController& c, const Mat3& R, std::optional<double> b_w) {
+  return zero_dynamics_g1(c.params(), c.gains().alpha, c.K(), R, model_b_w(c, b_w));
+}
+
+State equilibrium_point(const VcpController& c, EquilibriumSet set, double psi, const Vec3& phi0) {
+  return equilibrium_point(c.params(), c.gains().alpha, set, psi, phi0);
+}
+
+SetDistance equilibrium_set_distance(const VcpController& c, EquilibriumSet set, const State& x, const Vec3& phi0) {
+  return equilibrium_set_distance(c.params(), c.gains().alpha, set, x, phi0);
+}
+
+Linearisation linearisation_eq29(const VcpController& c, EquilibriumSet set, std::optional<double> b_w) {
+  return linearisation_eq29(c.params(), c.gains().alpha, c.gains().k_w, set, model_b_w(c, b_w));
+}
+
+double inverted_escape_rate(const VcpController& c, std::optional<double> b_w) {
+  return linearisation_eq29(c, EquilibriumSet::inverted, b_w).eigenvalues.real().maxCoeff();
 }
 
 }  // namespace vcpflight

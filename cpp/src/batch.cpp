@@ -16,6 +16,7 @@
 
 #include "vcpflight/analysis.hpp"
 #include "vcpflight/metrics.hpp"
+#include "vcpflight/random.hpp"
 #include "vcpflight/so3.hpp"
 #include "vcpflight/trajectory.hpp"
 #include "vcpflight/validation.hpp"
@@ -26,24 +27,14 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// --- portable variates from the raw output of std::mt19937_64 (whose sequence the standard fixes)
+// portable variates (random.hpp)
 using Engine = std::mt19937_64;
-
-// uniform in [0, 1) with 53 random bits
-double uniform01(Engine& e) { return static_cast<double>(e() >> 11) * 0x1.0p-53; }
-
-// standard normal by the Box-Muller transform (cosine branch): two uniforms per normal
-double normal(Engine& e) {
-  const double u1 = 1.0 - uniform01(e);  // (0, 1]
-  const double u2 = uniform01(e);
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-}
 
 // uniform in the ball |x| <= radius: a normalised Gaussian direction and radius * u^(1/3);
 // always draws 3 normals and 1 uniform, whatever the radius
 Vec3 uniform_ball(Engine& e, double radius) {
   Vec3 d;
-  for (int i = 0; i < 3; ++i) d(i) = normal(e);
+  for (int i = 0; i < 3; ++i) d(i) = standard_normal(e);
   const double u = uniform01(e);
   const double n = d.norm();
   if (!(n > 0.0)) return Vec3::Zero();
@@ -247,7 +238,7 @@ InitialCondition BatchRunner::initial_condition(std::int64_t index) const {
   const std::uint64_t seed = sample_seed(study_.seed, index);
   Engine e(seed);
   Vec4 q;
-  for (int i = 0; i < 4; ++i) q(i) = normal(e);
+  for (int i = 0; i < 4; ++i) q(i) = standard_normal(e);
   if (!(q.norm() > 0.0)) q = Vec4(1.0, 0.0, 0.0, 0.0);
   const Mat3 R = quat_to_rot(q);
   const Vec3 v = uniform_ball(e, study_.v_max);
@@ -286,32 +277,29 @@ RunSummary BatchRunner::run_one(const InitialCondition& ic, std::int64_t index) 
   s.dist_inv0 = dist(ic.x0, true);
   s.settle_time = kNaN;
   try {
-    const SimulationResult res = simulator_.run(ic.x0, ic.b_hat0, ic.seed);  // its own noise and turbulence
+    // the streaming summariser: no output is stored (the tilts, the settle rule, the final output)
+    const OutcomeCriteria& c = study_.criteria;
+    const RunDigest res = simulator_.run_digest(ic.x0, ic.b_hat0, c.settle_tilt, ic.seed);  // its own noise
     s.steps = res.stats.steps;
     s.rhs_evaluations = res.stats.rhs_evaluations;
     s.t_end = res.t_end;
     s.flag_name = res.flag_name;
     s.message = res.message;
-    if (!res.x.empty()) {
-      const OutcomeCriteria& c = study_.criteria;
-      std::vector<double> tilt(res.x.size());
-      for (std::size_t i = 0; i < res.x.size(); ++i) {
-        tilt[i] = tilt_angle(res.x[i].R);
-        s.max_tilt = std::max(s.max_tilt, tilt[i]);
-      }
-      const State& xf = res.x.back();
+    if (res.n_outputs > 0) {
+      s.max_tilt = res.max_tilt;
+      const State& xf = res.x_final;
       s.tilt_final = tilt_angle(xf.R);
-      // (a user controller's res.xi is the Simulator's yardstick VCP, not study.gains' one)
-      s.xi_final = study_.kind == ControllerKind::Plugin ? regulated_error(xf).norm() : res.xi.back().norm();
+      // (a user controller's xi is the Simulator's yardstick VCP, not study.gains' one)
+      s.xi_final = study_.kind == ControllerKind::Plugin ? regulated_error(xf).norm() : res.xi_final.norm();
       s.omega_xy_final = xf.omega.head<2>().norm();
       s.omega_final = xf.omega.norm();
       s.dist_up_final = dist(xf, false);
       s.dist_inv_final = dist(xf, true);
-      s.b_hat_final = res.b_hat.back();
+      s.b_hat_final = res.b_hat_final;
       if (!res.success) {
         s.outcome = Outcome::Failed;
       } else {
-        s.settle_time = settle_time(res.t, tilt, c.settle_tilt);  // the rule of metrics.hpp
+        s.settle_time = res.settle_time;  // the rule of metrics.hpp, evaluated on the fly
         const bool still = s.xi_final < c.xi_tol && s.omega_xy_final < c.omega_xy_tol;
         if (still && s.tilt_final < c.upright_tilt)
           s.outcome = Outcome::Upright;

@@ -8,8 +8,8 @@
 #include <sstream>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 
+#include "eigenvalues.hpp"
 #include "vcpflight/riccati.hpp"
 #include "vcpflight/simulator.hpp"
 #include "vcpflight/validation.hpp"
@@ -137,8 +137,7 @@ ClfQpController::ClfQpController(const VcpController& vcp, const InputLimits& li
   const Eigen::LLT<Mat6> llt(vcp_.P());
   const Mat6 Linv = llt.matrixL().solve(Mat6::Identity());
   const Mat6 G = Linv * N * Linv.transpose();
-  c_max_ = 2.0 * g.k_c +
-           Eigen::SelfAdjointEigenSolver<Mat6>(0.5 * (G + G.transpose()), Eigen::EigenvaluesOnly).eigenvalues()(0);
+  c_max_ = 2.0 * g.k_c + detail::symmetric_eigenvalues(0.5 * (G + G.transpose()))(0);
   if (!(std::isfinite(c_max_) && c_max_ > 0.0))
     throw_invalid("the decay rate of (33), c_max = " + format_double(c_max_) + ", must be finite and > 0");
   if (options_.decay_rate > c_max_)

@@ -42,7 +42,10 @@ void Gains::validate() const {
         "gains.b_lower must be < gains.b_upper (I_b = [b_lower, b_upper] with 0 < b_lower < b_upper), got "
         "b_lower = " +
         format_double(b_lower) + " and b_upper = " + format_double(b_upper));
-  require_nonnegative(k_p, "gains.k_p (0 selects k_p_factor x the Lemma 2 bound)");
+  if (k_p && !(std::isfinite(*k_p) && *k_p > 0.0))
+    throw_invalid("gains.k_p must be finite and > 0 when given, got " + format_double(*k_p) +
+                  "; leave it not given (None in Python, std::nullopt in C++) for k_p_factor x the Lemma 2 bound "
+                  "maximised over I_b");
   if (!(std::isfinite(k_p_factor) && k_p_factor > 1.0))
     throw_invalid("gains.k_p_factor must be finite and > 1, got " + format_double(k_p_factor));
   if (k_p_grid < 2) throw_invalid("gains.k_p_grid must be >= 2, got " + std::to_string(k_p_grid));
@@ -53,8 +56,8 @@ std::string Gains::repr() const {
   os << "Gains(alpha=" << format_double(alpha) << ", Q_c=" << format_matrix(Q_c) << ", R_c=" << format_matrix(R_c)
      << ", k_c=" << format_double(k_c) << ", k_w=" << format_double(k_w) << ", Gamma=" << format_double(Gamma)
      << ", b_lower=" << format_double(b_lower) << ", b_upper=" << format_double(b_upper)
-     << ", k_p=" << format_double(k_p) << ", k_p_factor=" << format_double(k_p_factor) << ", k_p_grid=" << k_p_grid
-     << ", allow_k_p_below_bound=" << (allow_k_p_below_bound ? "True" : "False") << ")";
+     << ", k_p=" << (k_p ? format_double(*k_p) : std::string("None")) << ", k_p_factor=" << format_double(k_p_factor)
+     << ", k_p_grid=" << k_p_grid << ", allow_k_p_below_bound=" << (allow_k_p_below_bound ? "True" : "False") << ")";
   return os.str();
 }
 
@@ -119,13 +122,13 @@ VcpController::VcpController(const VehicleParams& model, const Gains& gains)
                       {"gains.Q_c", max_abs(g.Q_c), max_abs(typical_gains().Q_c)},
                       {"gains.R_c", max_abs(g.R_c), max_abs(typical_gains().R_c)}},
                      "the Lemma 2 bound on k_p " + format_double(k_p_bound_) + "; it must be finite and > 0");
-  if (g.k_p == 0.0) {
+  if (!g.k_p) {
     k_p_ = g.k_p_factor * k_p_bound_;
     if (!std::isfinite(k_p_))
       throw_degenerate({{"gains.k_p_factor", g.k_p_factor, typical_gains().k_p_factor}},
                        "k_p = k_p_factor x the Lemma 2 bound " + format_double(k_p_bound_) + " overflow");
   } else {
-    k_p_ = g.k_p;
+    k_p_ = *g.k_p;
     if (!(k_p_ > k_p_bound_) && !g.allow_k_p_below_bound)
       throw_invalid("gains.k_p must be > the Lemma 2 bound max_{b in I_b} lambda_M(S(b)) / lambda_m(Q_c) = " +
                     format_double(k_p_bound_) + " (Theorem 8), got " + format_double(k_p_) +

@@ -3,8 +3,7 @@
 #include <algorithm>
 #include <string>
 
-#include <Eigen/Eigenvalues>
-
+#include "eigenvalues.hpp"
 #include "vcpflight/riccati.hpp"
 #include "vcpflight/validation.hpp"
 
@@ -63,12 +62,12 @@ double lemma2_bound_unchecked(const VehicleParams& p, double alpha, const Mat36&
   const Mat36 Y = lemma2_Y(p, K, b_w);
   // lambda_M(Y^T Y) = lambda_M(Y Y^T), a 3 x 3 problem.
   const Mat3 YYt = Y * Y.transpose();
-  const double lmax = Eigen::SelfAdjointEigenSolver<Mat3>(YYt, Eigen::EigenvaluesOnly).eigenvalues()(2);
+  const double lmax = detail::symmetric_eigenvalues(YYt)(2);
   return (p.m / (4.0 * b_w * p.l * p.l * gamma * alpha)) * lmax / lmin_Q;
 }
 double min_eigenvalue_spd(const Mat6& Q_c) {
   require_spd(Q_c, "Q_c");
-  return Eigen::SelfAdjointEigenSolver<Mat6>(Q_c, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  return detail::symmetric_eigenvalues(Q_c)(0);
 }
 }  // namespace
 
@@ -100,11 +99,12 @@ double lemma2_exact_threshold(const VehicleParams& p, double alpha, const Mat36&
   require_spd(Q_c, "Q_c");
   const Mat6 S = lemma2_S(p, alpha, K, b_w);
   // Q^{-1/2} S Q^{-1/2} through the eigendecomposition of Q
-  Eigen::SelfAdjointEigenSolver<Mat6> eq(Q_c);
-  const Mat6 Qmh =
-      eq.eigenvectors() * eq.eigenvalues().cwiseSqrt().cwiseInverse().asDiagonal() * eq.eigenvectors().transpose();
+  Eigen::VectorXd q;
+  Eigen::MatrixXd V;
+  detail::symmetric_eigen(Q_c, q, V);
+  const Mat6 Qmh = V * q.cwiseSqrt().cwiseInverse().asDiagonal() * V.transpose();
   const Mat6 T = Qmh * S * Qmh;
-  return Eigen::SelfAdjointEigenSolver<Mat6>(0.5 * (T + T.transpose()), Eigen::EigenvaluesOnly).eigenvalues()(5);
+  return detail::symmetric_eigenvalues(0.5 * (T + T.transpose()))(5);
 }
 
 }  // namespace vcpflight

@@ -6,10 +6,11 @@
 #include <string>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
+#include <Eigen/Eigenvalues>  // ComplexSchur
 #include <Eigen/LU>
 #include <Eigen/QR>
 
+#include "eigenvalues.hpp"
 #include "vcpflight/validation.hpp"
 
 namespace vcpflight {
@@ -62,9 +63,10 @@ MatrixXd solve_lyapunov(const MatrixXd& Ak, const MatrixXd& C) {
 
 // NaN when the QR algorithm does not converge (then nothing is claimed stable).
 double max_real_part(const MatrixXd& M) {
-  Eigen::EigenSolver<MatrixXd> es(M, false);
-  if (es.info() != Eigen::Success) return std::numeric_limits<double>::quiet_NaN();
-  return es.eigenvalues().real().maxCoeff();
+  bool converged = false;
+  const Eigen::VectorXcd ev = detail::general_eigenvalues(M, &converged);
+  if (!converged) return std::numeric_limits<double>::quiet_NaN();
+  return ev.real().maxCoeff();
 }
 
 }  // namespace
@@ -89,7 +91,7 @@ CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::R
   require_spd(R, "R");
 
   const MatrixXd Qs = symmetrize(Q);
-  const Eigen::VectorXd evQ = Eigen::SelfAdjointEigenSolver<MatrixXd>(Qs, Eigen::EigenvaluesOnly).eigenvalues();
+  const Eigen::VectorXd evQ = detail::symmetric_eigenvalues(Qs);
   const bool q_semidefinite = evQ(0) >= -1e-12 * std::max(evQ.cwiseAbs().maxCoeff(), 1e-300);
   const MatrixXd RinvBT = symmetrize(R).llt().solve(B.transpose());  // m x n
   const MatrixXd G = symmetrize(B * RinvBT);                         // B R^-1 B^T
@@ -109,16 +111,17 @@ CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::R
   std::string doubt;
   bool doubt_is_weak = false;  // only that QR did not converge: a later, more specific doubt replaces it
   {
-    Eigen::EigenSolver<MatrixXd> es(H, false);
+    bool converged = false;
+    const Eigen::VectorXcd ev = detail::general_eigenvalues(H, &converged);
     // The QR algorithm may not converge on a badly scaled Hamiltonian; that is a doubt too, and
     // the solve goes on (its own checks decide).
-    if (es.info() != Eigen::Success) {
+    if (!converged) {
       doubt = "the eigenvalues of the Hamiltonian matrix could not be computed (badly scaled problem)";
       doubt_is_weak = true;
     } else {
       Eigen::Index k = 0;
-      es.eigenvalues().real().cwiseAbs().minCoeff(&k);
-      const std::complex<double> lam = es.eigenvalues()(k);
+      ev.real().cwiseAbs().minCoeff(&k);
+      const std::complex<double> lam = ev(k);
       if (std::abs(lam.real()) <= 1e-10 * std::max(1.0, Hnorm))
         doubt = "the Hamiltonian matrix has the eigenvalue " + format_double(lam.real()) + " + " +
                 format_double(lam.imag()) +
@@ -204,7 +207,7 @@ CareResult solve_care(const Eigen::Ref<const Eigen::MatrixXd>& A, const Eigen::R
   // With Q >= 0 the stabilising solution is >= 0 (P = int exp(Acl^T t) (Q + P G P) exp(Acl t) dt):
   // a P that is not is a wrong solution. With an indefinite Q there is no such rule.
   if (q_semidefinite) {
-    const Eigen::VectorXd evP = Eigen::SelfAdjointEigenSolver<MatrixXd>(P, Eigen::EigenvaluesOnly).eigenvalues();
+    const Eigen::VectorXd evP = detail::symmetric_eigenvalues(P);
     if (evP(0) < -1e-8 * std::max(1.0, evP.cwiseAbs().maxCoeff()))
       fail("the stabilising P is not positive semidefinite (smallest eigenvalue " + format_double(evP(0)) + ")");
   }

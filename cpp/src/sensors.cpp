@@ -4,16 +4,13 @@
 #include <sstream>
 
 #include "vcpflight/batch.hpp"
+#include "vcpflight/random.hpp"
 #include "vcpflight/so3.hpp"
 #include "vcpflight/validation.hpp"
 
 namespace vcpflight {
 
-double NormalSource::next() {
-  const double u1 = 1.0 - static_cast<double>(engine_() >> 11) * 0x1.0p-53;  // (0, 1]
-  const double u2 = static_cast<double>(engine_() >> 11) * 0x1.0p-53;        // [0, 1)
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
-}
+double NormalSource::next() { return standard_normal(engine_); }
 
 void MocapParams::validate() const {
   require_positive(rate, "mocap.rate");

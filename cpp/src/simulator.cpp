@@ -6,14 +6,8 @@
 #include <cstdlib>
 #include <sstream>
 
-#include <cvode/cvode.h>
-#include <cvode/cvode_ls.h>
-#include <nvector/nvector_serial.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_dense.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
-#include <sundials/sundials_context.hpp>
-
+#include "cvode_session.hpp"
+#include "erk_session.hpp"
 #include "vcpflight/analysis.hpp"
 #include "vcpflight/baselines.hpp"
 #include "vcpflight/batch.hpp"
@@ -138,10 +132,9 @@ namespace {
 constexpr double kQuaternionNormGain = 1.0;  // [1/s]
 
 using Vector = Simulator::Vector;
-// The integrated state of a run: (r, q, v, omega) and the controller's internal state z, N =
-// 13 + m entries (N = Simulator::kDim = 14 for the VCP controllers and every scalar plug-in).
-template <int N>
-using VectorN = Eigen::Matrix<double, N, 1>;
+using detail::CvodeSession;
+using detail::ErkSession;
+using detail::VectorN;
 
 // y's derivative from the plant's (the quaternion's in place of R's).
 template <int N>
@@ -415,46 +408,31 @@ AdaptiveOutput Simulator::control(double t, const State& x, double b_hat) const 
   });
 }
 
-Vector Simulator::rhs(double t, const Vector& y) const {
-  if (internal_dim() != 1)
-    throw_invalid(
-        "Simulator.rhs is the 14-entry form, for controllers with one internal state; this controller has "
-        "internal_dim() = " +
-        std::to_string(internal_dim()));
-  double b_hat;
-  const State x = unpack(y, &b_hat);
-  const AdaptiveOutput c = control(t, x, b_hat);
-  Vector yd = options_.wind.active() ? plant_part_wind<kDim>(plant_, y, x, c.u, options_.wind.field.at(t))
-                                     : plant_part<kDim>(plant_, y, x, c.u);
-  yd(13) = c.b_hat_dot;
-  return yd;
-}
-
 // ---------------------------------------------------------------------------------------
-// CVODE driver
+// The closed loop: one right-hand side, with the hybrid mode as a parameter
 
 namespace {
 
+// What the right-hand side and the root functions see of a run (CVODE's user data).
 template <class Law>
-struct RunData {
+struct LoopData {
   static constexpr int N = 13 + Law::kZ;  // the length of the integrated state
   using Vec = VectorN<N>;
   const Simulator* sim = nullptr;
   const Law* law = nullptr;
-  bool sampled = false;
-  Input u_held = Input::Zero();  // sampled mode
+  // Continuous mode: Law, or for the adaptive law with projection events Free / PinnedLower /
+  // PinnedUpper (each phase is smooth; the switches are roots, where the integrator is
+  // restarted). Sampled mode: Hold with u_held.
+  RhsMode mode = RhsMode::Law;
+  Input u_held = Input::Zero();
   double divergence_limit = 0.0;
-  // Continuous adaptive mode integrates the projection of (31) as a hybrid system: b_hat is
-  // free (b_hat_dot = Gamma f4) or pinned at a bound (b_hat_dot = 0) until f4 points back
-  // into I_b. Each phase is smooth; the switches are roots, where CVODE is restarted.
   bool projection_events = false;
-  int pinned = 0;  // -1: at b_lower, +1: at b_upper, 0: free
   double b_lower = 0.0, b_upper = 0.0;
-  std::string failure;     // set by the right-hand side when it refuses a state
-  std::string last_error;  // CVODE's own error message
+  std::string failure;  // set by the right-hand side when it refuses a state
   // options.wind when active (else null), and the turbulence sample held over the controller sample
   const WindOptions* wind = nullptr;
   Vec3 turbulence = Vec3::Zero();
+
   Vec3 v_wind(double t) const { return wind->field.at(t) + turbulence; }
   // the plant's part of dy/dt, in still or moving air
   Vec plant(const Vec& y, const State& x, const Input& u, double t) const {
@@ -465,25 +443,26 @@ struct RunData {
   auto control(double t, const State& x, const Z& z) const {
     return apply_law(*law, sim->options().limits, t, evaluate(sim->reference(), t), x, z);
   }
+  int pinned() const { return mode == RhsMode::PinnedLower ? -1 : mode == RhsMode::PinnedUpper ? +1 : 0; }
 };
 
-// The closed loop of the CVODE driver: sampled mode holds u; continuous adaptive mode uses the
-// hybrid form of (31) described at RunData.
-template <class Law>
-void driver_rhs(const RunData<Law>& d, double t, const typename RunData<Law>::Vec& y,
-                Eigen::Map<typename RunData<Law>::Vec>& yd) {
-  constexpr int N = RunData<Law>::N;
-  const Simulator& sim = *d.sim;
+// The closed loop dy/dt = f(t, y) in the mode d.mode: the function CVODE integrates and the one
+// Simulator::rhs exports.
+template <class Law, class Out>
+void closed_loop_rhs(const LoopData<Law>& d, double t, const typename LoopData<Law>::Vec& y, Out&& yd) {
+  constexpr int N = LoopData<Law>::N;
   const State x = unpack_state<N>(y);
-  if (d.sampled) {
+  if (d.mode == RhsMode::Hold) {  // u held, z constant between samples
     yd = d.plant(y, x, d.u_held, t);
     return;
   }
   const auto c = d.control(t, x, z_arg<Law>(y.template tail<Law::kZ>()));
   yd = d.plant(y, x, c.u, t);
   if constexpr (Law::kProjection) {
-    if (d.projection_events)
-      yd(13) = d.pinned != 0 ? 0.0 : sim.controller().gains().Gamma * c.f4;
+    if (d.mode == RhsMode::Free)
+      yd(13) = d.sim->controller().gains().Gamma * c.f4;
+    else if (d.mode == RhsMode::PinnedLower || d.mode == RhsMode::PinnedUpper)
+      yd(13) = 0.0;
     else
       yd(13) = c.b_hat_dot;
   } else {
@@ -491,10 +470,47 @@ void driver_rhs(const RunData<Law>& d, double t, const typename RunData<Law>::Ve
   }
 }
 
+}  // namespace
+
+Vector Simulator::rhs(double t, const Vector& y, RhsMode mode, const Input& u_held) const {
+  if (internal_dim() != 1)
+    throw_invalid(
+        "Simulator.rhs is the 14-entry form, for controllers with one internal state; this controller has "
+        "internal_dim() = " +
+        std::to_string(internal_dim()));
+  if ((mode == RhsMode::Free || mode == RhsMode::PinnedLower || mode == RhsMode::PinnedUpper) &&
+      !(kind_ == ControllerKind::Adaptive))
+    throw_invalid(
+        "mode free, pinned_lower and pinned_upper are those of the adaptive law's projection events, got "
+        "controller " +
+        controller_name());
+  return with_law([&](const auto& law) -> Vector {
+    using L = std::decay_t<decltype(law)>;
+    if constexpr (L::kZ == 1) {
+      LoopData<L> d;
+      d.sim = this;
+      d.law = &law;
+      d.mode = mode;
+      d.u_held = u_held;
+      if (options_.wind.active()) d.wind = &options_.wind;
+      Vector yd;
+      closed_loop_rhs(d, t, y, yd);
+      return yd;
+    } else {
+      return Vector::Zero();  // unreachable: internal_dim() == 1 checked above
+    }
+  });
+}
+
+// ---------------------------------------------------------------------------------------
+// The CVODE callbacks
+
+namespace {
+
 template <class Law>
 int rhs_callback(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
-  using Vec = typename RunData<Law>::Vec;
-  auto* d = static_cast<RunData<Law>*>(user);
+  using Vec = typename LoopData<Law>::Vec;
+  auto* d = static_cast<LoopData<Law>*>(user);
   const Eigen::Map<const Vec> Y(N_VGetArrayPointer(y));
   Eigen::Map<Vec> Yd(N_VGetArrayPointer(ydot));
   if (!std::isfinite(t)) {
@@ -507,7 +523,7 @@ int rhs_callback(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
     d->failure = "the right-hand side was asked for a non-finite state at t = " + format_double(t);
     return -1;
   }
-  driver_rhs(*d, t, Y, Yd);
+  closed_loop_rhs(*d, t, Y, Yd);
   if (!Yd.allFinite()) {
     d->failure = "the right-hand side became non-finite at t = " + format_double(t);
     return -1;
@@ -523,525 +539,495 @@ int rhs_callback(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
 //  g[2] = b_upper - b_hat (free) or f4 (pinned at b_upper): reaching / leaving the upper bound.
 template <class Law>
 int roots(sunrealtype t, N_Vector y, sunrealtype* g, void* user) {
-  using Vec = typename RunData<Law>::Vec;
-  const auto* d = static_cast<const RunData<Law>*>(user);
+  using Vec = typename LoopData<Law>::Vec;
+  const auto* d = static_cast<const LoopData<Law>*>(user);
   const Eigen::Map<const Vec> Y(N_VGetArrayPointer(y));
   const double m = std::max({Y.template segment<3>(0).squaredNorm(), Y.template segment<3>(7).squaredNorm(),
                              Y.template segment<3>(10).squaredNorm()});
   g[0] = d->divergence_limit * d->divergence_limit - m;
   if constexpr (Law::kProjection) {
     if (d->projection_events) {
+      const int pinned = d->pinned();
       double f4 = 0.0;
-      if (d->pinned != 0) {
+      if (pinned != 0) {
         const Vec yy = Y;
-        f4 = d->control(t, unpack_state<RunData<Law>::N>(yy), yy(13)).f4;
+        f4 = d->control(t, unpack_state<LoopData<Law>::N>(yy), yy(13)).f4;
       }
-      g[1] = d->pinned == -1 ? -f4 : Y(13) - d->b_lower;
-      g[2] = d->pinned == +1 ? f4 : d->b_upper - Y(13);
+      g[1] = pinned == -1 ? -f4 : Y(13) - d->b_lower;
+      g[2] = pinned == +1 ? f4 : d->b_upper - Y(13);
     }
   }
   return 0;
 }
 
-#if SUNDIALS_VERSION_MAJOR >= 7
-void error_handler(int, const char* func, const char*, const char* msg, SUNErrCode, void* user, SUNContext) {
-  *static_cast<std::string*>(user) = std::string(func ? func : "") + ": " + (msg ? msg : "");
-}
-#else
-void error_handler(int, const char*, const char* func, char* msg, void* user) {
-  *static_cast<std::string*>(user) = std::string(func ? func : "") + ": " + (msg ? msg : "");
-}
-#endif
+// ---------------------------------------------------------------------------------------
+// Observers: what a run does with each output (chosen at compile time, called directly)
 
-// Fixed-length vector kernels for the 14-entry state (13 + m for a plug-in with m > 1). CVODE spends most of a step in
-// N_Vector operations (the Nordsieck predictor alone makes q(q+1)/2 linear sums); the
-// generic serial kernels loop over a run-time length through several calls each. These
-// replacements have a compile-time length, so the compiler unrolls and vectorises them.
-namespace fixed {
-template <int N>
-using Map = Eigen::Map<Eigen::Matrix<sunrealtype, N, 1>>;
-template <int N>
-inline Map<N> vec(N_Vector v) {
-  return Map<N>(NV_DATA_S(v));
-}
-// Coefficient-wise Eigen expressions are safe when z aliases x or y.
-template <int N>
-void linear_sum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z) {
-  vec<N>(z) = a * vec<N>(x) + b * vec<N>(y);
-}
-template <int N>
-void constant(sunrealtype c, N_Vector z) {
-  vec<N>(z).setConstant(c);
-}
-template <int N>
-void prod(N_Vector x, N_Vector y, N_Vector z) {
-  vec<N>(z) = vec<N>(x).cwiseProduct(vec<N>(y));
-}
-template <int N>
-void div(N_Vector x, N_Vector y, N_Vector z) {
-  vec<N>(z) = vec<N>(x).cwiseQuotient(vec<N>(y));
-}
-template <int N>
-void scale(sunrealtype c, N_Vector x, N_Vector z) {
-  vec<N>(z) = c * vec<N>(x);
-}
-template <int N>
-void abs(N_Vector x, N_Vector z) {
-  vec<N>(z) = vec<N>(x).cwiseAbs();
-}
-template <int N>
-void inv(N_Vector x, N_Vector z) {
-  vec<N>(z) = vec<N>(x).cwiseInverse();
-}
-template <int N>
-void add_const(N_Vector x, sunrealtype b, N_Vector z) {
-  vec<N>(z) = vec<N>(x).array() + b;
-}
-template <int N>
-sunrealtype max_norm(N_Vector x) {
-  return vec<N>(x).cwiseAbs().maxCoeff();
-}
-template <int N>
-sunrealtype wsqr_sum(N_Vector x, N_Vector w) {
-  return vec<N>(x).cwiseProduct(vec<N>(w)).squaredNorm();
-}
-template <int N>
-sunrealtype wrms_norm(N_Vector x, N_Vector w) {
-  return std::sqrt(wsqr_sum<N>(x, w) / N);
-}
-template <int N>
-int linear_combination(int nv, sunrealtype* c, N_Vector* X, N_Vector z) {
-  Eigen::Matrix<sunrealtype, N, 1> s = c[0] * vec<N>(X[0]);
-  for (int j = 1; j < nv; ++j) s += c[j] * vec<N>(X[j]);
-  vec<N>(z) = s;  // z may be X[0]
-  return 0;
-}
-template <int N>
-int scale_add_multi(int nv, sunrealtype* a, N_Vector x, N_Vector* Y, N_Vector* Z) {
-  const Eigen::Matrix<sunrealtype, N, 1> xv = vec<N>(x);  // Z[j] may be x
-  for (int j = 0; j < nv; ++j) vec<N>(Z[j]) = a[j] * xv + vec<N>(Y[j]);
-  return 0;
-}
-// A serial vector of length N whose operations (and those of its clones) are the above.
-template <int N>
-N_Vector make(SUNContext ctx) {
-  N_Vector v = N_VNew_Serial(N, ctx);
-  if (!v) throw std::runtime_error("vcpflight: N_VNew_Serial failed");
-  N_VEnableFusedOps_Serial(v, SUNTRUE);
-  N_Vector_Ops ops = v->ops;
-  ops->nvlinearsum = linear_sum<N>;
-  ops->nvconst = constant<N>;
-  ops->nvprod = prod<N>;
-  ops->nvdiv = div<N>;
-  ops->nvscale = scale<N>;
-  ops->nvabs = abs<N>;
-  ops->nvinv = inv<N>;
-  ops->nvaddconst = add_const<N>;
-  ops->nvmaxnorm = max_norm<N>;
-  ops->nvwrmsnorm = wrms_norm<N>;
-  ops->nvwsqrsumlocal = wsqr_sum<N>;
-  ops->nvlinearcombination = linear_combination<N>;
-  ops->nvscaleaddmulti = scale_add_multi<N>;
-  return v;
-}
-}  // namespace fixed
-
-// Owns the CVODE objects of one run.
-struct Cvode {
-  sundials::Context ctx;
-  N_Vector y = nullptr;
-  N_Vector abstol = nullptr;
-  void* mem = nullptr;
-  SUNNonlinearSolver nls = nullptr;
-  SUNMatrix A = nullptr;
-  SUNLinearSolver ls = nullptr;
-  ~Cvode() {
-    if (mem) CVodeFree(&mem);
-    if (nls) SUNNonlinSolFree(nls);
-    if (ls) SUNLinSolFree(ls);
-    if (A) SUNMatDestroy(A);
-    if (abstol) N_VDestroy(abstol);
-    if (y) N_VDestroy(y);
-  }
+// One output as the loop hands it over.
+template <int M>
+struct OutputSample {
+  double t;
+  const State& x;
+  const Eigen::Matrix<double, M, 1>& z;  // as the controller holds it (b_hat clamped to I_b)
+  const Input& u;                        // the input in effect
+  double quaternion_norm;                // of the integrated quaternion
+  const State* x_est;                    // the estimate the controller used, or null (sensing off)
+  const Vec3* wind;                      // the wind at the vehicle, or null (wind off)
 };
 
-void check(int flag, const char* what) {
-  if (flag < 0) throw std::runtime_error(std::string("vcpflight: CVODE set-up failed in ") + what);
-}
+// Fills a SimulationResult: sized once by begin(), one row per output, shrunk by end().
+class Recorder {
+ public:
+  explicit Recorder(SimulationResult& res) : res_(res) {}
+  void begin(std::size_t n, int m, bool estimate, bool wind) {
+    const auto rows = static_cast<Eigen::Index>(n);
+    res_.t.resize(rows);
+    res_.r.resize(rows, 3);
+    res_.v.resize(rows, 3);
+    res_.omega.resize(rows, 3);
+    res_.R.resize(rows, 9);
+    res_.b_hat.resize(rows);
+    res_.z.resize(rows, m);
+    res_.u.resize(rows, 4);
+    res_.phi.resize(rows, 3);
+    res_.phi_dot.resize(rows, 3);
+    res_.phi_ddot.resize(rows, 3);
+    res_.xi.resize(rows, 6);
+    res_.V.resize(rows);
+    res_.quaternion_norm.resize(rows);
+    const auto est_rows = estimate ? rows : 0;
+    res_.r_est.resize(est_rows, 3);
+    res_.v_est.resize(est_rows, 3);
+    res_.omega_est.resize(est_rows, 3);
+    res_.R_est.resize(est_rows, 9);
+    res_.wind.resize(wind ? rows : 0, 3);
+  }
+  template <int M>
+  void add(const Simulator& sim, const OutputSample<M>& o) {
+    const Eigen::Index i = k_++;
+    const Reference ref = evaluate(sim.reference(), o.t);
+    const Vec6 xi = sim.controller().xi(o.x, ref);
+    res_.t(i) = o.t;
+    put_state(o.x, i, res_.r, res_.R, res_.v, res_.omega);
+    res_.b_hat(i) = o.z(0);
+    res_.z.row(i) = o.z.transpose();
+    res_.u.row(i) = o.u.transpose();
+    res_.phi.row(i) = ref.phi.transpose();
+    res_.phi_dot.row(i) = ref.phi_dot.transpose();
+    res_.phi_ddot.row(i) = ref.phi_ddot.transpose();
+    res_.xi.row(i) = xi.transpose();
+    res_.V(i) = lyapunov_V_unchecked(sim.controller(), o.x, xi);
+    res_.quaternion_norm(i) = o.quaternion_norm;
+    if (o.x_est) put_state(*o.x_est, i, res_.r_est, res_.R_est, res_.v_est, res_.omega_est);
+    if (o.wind) res_.wind.row(i) = o.wind->transpose();
+  }
+  void end(const Simulator&) {
+    const Eigen::Index n = k_;
+    if (res_.t.size() == n) return;
+    res_.t.conservativeResize(n);
+    res_.r.conservativeResize(n, 3);
+    res_.v.conservativeResize(n, 3);
+    res_.omega.conservativeResize(n, 3);
+    res_.R.conservativeResize(n, 9);
+    res_.b_hat.conservativeResize(n);
+    res_.z.conservativeResize(n, res_.z.cols());
+    res_.u.conservativeResize(n, 4);
+    res_.phi.conservativeResize(n, 3);
+    res_.phi_dot.conservativeResize(n, 3);
+    res_.phi_ddot.conservativeResize(n, 3);
+    res_.xi.conservativeResize(n, 6);
+    res_.V.conservativeResize(n);
+    res_.quaternion_norm.conservativeResize(n);
+    if (res_.r_est.rows() > 0) {
+      res_.r_est.conservativeResize(n, 3);
+      res_.v_est.conservativeResize(n, 3);
+      res_.omega_est.conservativeResize(n, 3);
+      res_.R_est.conservativeResize(n, 9);
+    }
+    if (res_.wind.rows() > 0) res_.wind.conservativeResize(n, 3);
+  }
 
-// `newton`: BDF's Newton iteration, the only case with a linear solver (asking CVODE for the
-// Jacobian count without one goes through its error handler, which allocated the message at every
-// sample of a sampled run and left it as the run's "last error").
-void add_stats(void* mem, SolverStats& s, bool newton) {
-  long v = 0;
-  CVodeGetNumSteps(mem, &v);
-  s.steps += v;
-  CVodeGetNumRhsEvals(mem, &v);
-  s.rhs_evaluations += v;
-  CVodeGetNumErrTestFails(mem, &v);
-  s.error_test_failures += v;
-  CVodeGetNumNonlinSolvIters(mem, &v);
-  s.nonlinear_iterations += v;
-  CVodeGetNumNonlinSolvConvFails(mem, &v);
-  s.nonlinear_convergence_failures += v;
-  if (newton && CVodeGetNumJacEvals(mem, &v) == CV_SUCCESS) s.jacobian_evaluations += v;
-  sunrealtype h = 0.0;
-  CVodeGetLastStep(mem, &h);
-  if (h != 0.0) s.last_step = h;
-}
+ private:
+  static void put_state(const State& x, Eigen::Index i, SimulationResult::Rows<3>& r, SimulationResult::Rows<9>& R,
+                        SimulationResult::Rows<3>& v, SimulationResult::Rows<3>& omega) {
+    r.row(i) = x.r.transpose();
+    Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(R.row(i).data()) = x.R;
+    v.row(i) = x.v.transpose();
+    omega.row(i) = x.omega.transpose();
+  }
+  SimulationResult& res_;
+  Eigen::Index k_ = 0;
+};
+
+// Summarises on the fly what the batch runner needs (RunDigest): no output is stored.
+class Summariser {
+ public:
+  Summariser(RunDigest& d, double settle_tilt) : d_(d), threshold_(settle_tilt) {}
+  void begin(std::size_t, int, bool, bool) {}
+  template <int M>
+  void add(const Simulator&, const OutputSample<M>& o) {
+    const double tilt = tilt_angle(o.x.R);
+    d_.max_tilt = std::max(d_.max_tilt, tilt);
+    // the settle rule of metrics.hpp (settle_index): the output after the last one not below
+    if (!(tilt < threshold_))
+      awaiting_ = true;
+    else if (d_.n_outputs == 0 || awaiting_) {
+      candidate_ = o.t;
+      awaiting_ = false;
+    }
+    ++d_.n_outputs;
+    d_.t_final = o.t;
+    d_.x_final = o.x;
+    d_.b_hat_final = o.z(0);
+  }
+  void end(const Simulator& sim) {
+    if (d_.n_outputs == 0) return;
+    d_.settle_time = awaiting_ ? std::numeric_limits<double>::quiet_NaN() : candidate_;
+    d_.xi_final = sim.controller().xi(d_.x_final, evaluate(sim.reference(), d_.t_final));
+  }
+
+ private:
+  RunDigest& d_;
+  double threshold_;
+  bool awaiting_ = false;  // the last output seen was not below the threshold
+  double candidate_ = std::numeric_limits<double>::quiet_NaN();
+};
+
+// ---------------------------------------------------------------------------------------
+// The simulation loops
 
 // One run of the closed loop with the law `law` from x0 and the internal state z0 (checked by
-// Simulator::run; b_hat for the VCP laws).
-template <class Law>
-SimulationResult run_with(const Simulator& sim, const Law& law, const State& x0,
-                          const Eigen::Matrix<double, Law::kZ, 1>& z0, const SensingOptions& sensing,
-                          const WindOptions& wind) {
-  constexpr int kDim = RunData<Law>::N;
-  constexpr int M = Law::kZ;
-  using Vector = VectorN<kDim>;
+// Simulator::run; b_hat for the VCP laws), handing each output to `obs` and the ending to `status`,
+// integrated by Session (CvodeSession or ErkSession<N>, the one interface of cvode_session.hpp).
+// The loops test CVODE's return flags; ARKODE's have the same values.
+static_assert(CV_SUCCESS == ARK_SUCCESS && CV_TSTOP_RETURN == ARK_TSTOP_RETURN && CV_ROOT_RETURN == ARK_ROOT_RETURN,
+              "CVODE's and ARKODE's return flags differ");
+template <class Law, class Observer, template <int> class Session>
+class Run {
+ public:
+  static constexpr int N = LoopData<Law>::N;
+  static constexpr int M = Law::kZ;
+  using Vec = VectorN<N>;
   using Z = Eigen::Matrix<double, M, 1>;
-  const double b_hat0 = z0(0);
-  const SimulationOptions& options_ = sim.options();
-  const ReferenceTrajectory& reference_ = sim.reference();
-  const VcpController& controller_ = sim.controller();
-  const Gains& g = controller_.gains();
-  const auto control = [&](double t, const State& x, const Z& z) {
-    return apply_law(law, options_.limits, t, evaluate(reference_, t), x, z_arg<Law>(z));
-  };
-  const auto wall0 = std::chrono::steady_clock::now();
-  const std::vector<double> touts = options_.resolved_output_times();
-  const bool sampled = options_.mode == ControlMode::Sampled;
-  const bool newton = options_.method == Method::Bdf;
 
-  SimulationResult res;
-  const std::size_t n_out = touts.size() + 1;
-  res.t.reserve(n_out);
-  res.x.reserve(n_out);
-  res.b_hat.reserve(n_out);
-  res.z.reserve(n_out);
-  res.u.reserve(n_out);
-  res.ref.reserve(n_out);
-  res.xi.reserve(n_out);
-  res.V.reserve(n_out);
-  res.quaternion_norm.reserve(n_out);
-  const bool has_wind = wind.active();
-  if (sensing.enabled) res.x_est.reserve(n_out);
-  if (has_wind) res.wind.reserve(n_out);
-
-  RunData<Law> data;
-  data.sim = &sim;
-  data.law = &law;
-  data.sampled = sampled;
-  data.divergence_limit = options_.divergence_limit;
-  if (has_wind) data.wind = &wind;
-
-  Cvode cv;
-  cv.y = fixed::make<kDim>(cv.ctx);
-  cv.abstol = fixed::make<kDim>(cv.ctx);
-  Eigen::Map<Vector> Y(N_VGetArrayPointer(cv.y));
-  Eigen::Map<Vector> atol(N_VGetArrayPointer(cv.abstol));
-  Y.template head<13>() = Simulator::pack(x0, b_hat0).template head<13>();
-  Y.template tail<M>() = z0;
-  atol.setConstant(options_.atol);
-  atol.template tail<M>().setConstant(options_.atol_b_hat);
-
-  cv.mem = CVodeCreate(options_.method == Method::Adams ? CV_ADAMS : CV_BDF, cv.ctx);
-  if (!cv.mem) throw std::runtime_error("vcpflight: CVodeCreate failed");
-#if SUNDIALS_VERSION_MAJOR >= 7
-  SUNContext_ClearErrHandlers(cv.ctx);
-  SUNContext_PushErrHandler(cv.ctx, error_handler, &data.last_error);
-#else
-  check(CVodeSetErrHandlerFn(cv.mem, error_handler, &data.last_error), "CVodeSetErrHandlerFn");
-#endif
-  check(CVodeInit(cv.mem, rhs_callback<Law>, 0.0, cv.y), "CVodeInit");
-  check(CVodeSVtolerances(cv.mem, options_.rtol, cv.abstol), "CVodeSVtolerances");
-  check(CVodeSetUserData(cv.mem, &data), "CVodeSetUserData");
-  check(CVodeSetMaxNumSteps(cv.mem, options_.max_steps), "CVodeSetMaxNumSteps");
-  data.projection_events = !sampled && Law::kProjection;
-  if constexpr (Law::kProjection) {
-    if (data.projection_events) {
-      const double f4 = control(0.0, x0, z0).f4;
-      data.pinned = (b_hat0 <= g.b_lower && f4 < 0.0) ? -1 : (b_hat0 >= g.b_upper && f4 > 0.0) ? +1 : 0;
+  Run(const Simulator& sim, const Law& law, const State& x0, const Z& z0, const SensingOptions& sensing,
+      const WindOptions& wind, Observer& obs, RunStatus& status)
+      : sim_(sim),
+        o_(sim.options()),
+        g_(sim.controller().gains()),
+        wind_(wind),
+        obs_(obs),
+        status_(status),
+        touts_(o_.resolved_output_times()),
+        data_(make_data(sim, law, x0, z0, wind)),
+        cv_(o_, M, rhs_callback<Law>, roots<Law>, data_.projection_events ? 3 : 1, kDirections, &data_,
+            initial_y(x0, z0), 0.0),
+        dt_(1.0 / o_.sample_rate),
+        modified_(Law::kProjection && o_.adaptation.kind != AdaptationModification::None),
+        x_est_held_(x0),
+        z_held_(z0),
+        y_init_(cv_.y()),
+        breakpoints_(wind.breakpoints(0.0, o_.t_final)) {
+    if (sampled() && wind.turbulent()) {
+      turbulence_.emplace(wind.turbulence, dt_, wind.seed);
+      data_.turbulence = turbulence_->value();
     }
-  }
-  data.b_lower = g.b_lower;
-  data.b_upper = g.b_upper;
-  {
-    const int n_roots = data.projection_events ? 3 : 1;
-    check(CVodeRootInit(cv.mem, n_roots, roots<Law>), "CVodeRootInit");
-    int directions[3] = {-1, -1, -1};  // leaving the box; reaching a bound from inside I_b
-    check(CVodeSetRootDirection(cv.mem, directions), "CVodeSetRootDirection");
-  }
-  if (options_.max_step > 0.0) check(CVodeSetMaxStep(cv.mem, options_.max_step), "CVodeSetMaxStep");
-  // With derivatives near the top of double (an absurd reference or vehicle), CVODE's initial
-  // step estimate underflows to h = 0, and CVODE then reports outputs it never integrated to
-  // (found by fuzz_simulator). With a floor (far below any step a real run takes, ~1e-13 s after
-  // a restart) CVODE scales that h = 0 up to it as 0 x inf = NaN, and the right-hand side,
-  // asked for t = NaN, stops the run at t = 0 (rhs_callback says why).
-  check(CVodeSetMinStep(cv.mem, 1e-100), "CVodeSetMinStep");
-  if (options_.method == Method::Adams) {
-    cv.nls = SUNNonlinSol_FixedPoint(cv.y, 0, cv.ctx);
-    check(CVodeSetNonlinearSolver(cv.mem, cv.nls), "CVodeSetNonlinearSolver");
-  } else {
-    cv.A = SUNDenseMatrix(kDim, kDim, cv.ctx);
-    cv.ls = SUNLinSol_Dense(cv.y, cv.A, cv.ctx);
-    check(CVodeSetLinearSolver(cv.mem, cv.ls, cv.A), "CVodeSetLinearSolver");
+    if (sensing.enabled) {
+      sensors_.emplace(sensing, x0, dt_, o_.t_final, sim.controller().params().g);
+      sensors_->sample(0.0, x0);
+    }
+    held_ = controller_sample(0.0, x0, z0);
+    data_.u_held = held_.u;
+    obs_.begin(touts_.size() + 1, M, sensing.enabled, wind.active());
   }
 
-  // Sampled mode's flight conditions: the turbulence held over each sample, the sensors and the
-  // estimator, and the modification of (31) (docs/conditions.md).
-  const double dt = 1.0 / options_.sample_rate;
-  std::optional<Turbulence> turbulence;
-  if (sampled && wind.turbulent()) {
-    turbulence.emplace(wind.turbulence, dt, wind.seed);
-    data.turbulence = turbulence->value();
+  void run() {
+    const auto wall0 = std::chrono::steady_clock::now();
+    if (!touts_.empty() && touts_[0] == 0.0) {
+      output(0.0);
+      next_ = 1;
+    }
+    if (sampled())
+      sampled_loop();
+    else
+      continuous_loop();
+    cv_.add_stats(status_.stats);
+    obs_.end(sim_);
+    status_.t_end = n_out_ == 0 ? 0.0 : t_last_;
+    status_.stats.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   }
-  std::optional<SensingLoop> sensors;
-  if (sensing.enabled) {
-    sensors.emplace(sensing, x0, dt, options_.t_final, controller_.params().g);
-    sensors->sample(0.0, x0);
-  }
-  const bool modified = Law::kProjection && options_.adaptation.kind != AdaptationModification::None;
-  State x_est_held = x0;
-  // The controller's sample at t with the true state x: u and the rate of b_hat from what it sees.
-  const auto controller_sample = [&](double t, const State& x, const Z& b) {
-    if (!sensors && !modified) return control(t, x, b);
-    const State& seen = sensors ? sensors->estimate(t) : x;
-    auto out = control(t, seen, b);
+
+ private:
+  static constexpr int kDirections[3] = {-1, -1, -1};  // leaving the box; reaching a bound from inside I_b
+
+  static LoopData<Law> make_data(const Simulator& sim, const Law& law, const State& x0, const Z& z0,
+                                 const WindOptions& wind) {
+    const SimulationOptions& o = sim.options();
+    const Gains& g = sim.controller().gains();
+    LoopData<Law> d;
+    d.sim = &sim;
+    d.law = &law;
+    d.mode = o.mode == ControlMode::Sampled ? RhsMode::Hold : RhsMode::Law;
+    d.divergence_limit = o.divergence_limit;
+    d.b_lower = g.b_lower;
+    d.b_upper = g.b_upper;
+    if (wind.active()) d.wind = &wind;
+    d.projection_events = o.mode != ControlMode::Sampled && Law::kProjection;
     if constexpr (Law::kProjection) {
-      if (modified)
-        out.b_hat_dot =
-            options_.adaptation.b_hat_dot(controller_, b(0), out.f4, controller_.xi(seen, evaluate(reference_, t)));
+      if (!d.projection_events) return d;
+      const double b = z0(0);
+      const double f4 = d.control(0.0, x0, z_arg<Law>(z0)).f4;
+      d.mode = (b <= g.b_lower && f4 < 0.0)   ? RhsMode::PinnedLower
+               : (b >= g.b_upper && f4 > 0.0) ? RhsMode::PinnedUpper
+                                              : RhsMode::Free;
     }
-    if (sensors) {
-      sensors->commanded(t, out.u(0));
-      x_est_held = seen;
+    return d;
+  }
+  static Vec initial_y(const State& x0, const Z& z0) {
+    Vec y;
+    y.template head<13>() = Simulator::pack(x0, z0(0)).template head<13>();
+    y.template tail<M>() = z0;
+    return y;
+  }
+  bool sampled() const { return o_.mode == ControlMode::Sampled; }
+
+  // The controller's sample at t with the true state x: u and the rate of z from what it sees.
+  auto controller_sample(double t, const State& x, const Z& b) {
+    if (!sensors_ && !modified_) return data_.control(t, x, z_arg<Law>(b));
+    const State& seen = sensors_ ? sensors_->estimate(t) : x;
+    auto out = data_.control(t, seen, z_arg<Law>(b));
+    if constexpr (Law::kProjection) {
+      if (modified_)
+        out.b_hat_dot = o_.adaptation.b_hat_dot(sim_.controller(), b(0), out.f4,
+                                                sim_.controller().xi(seen, evaluate(sim_.reference(), t)));
+    }
+    if (sensors_) {
+      sensors_->commanded(t, out.u(0));
+      x_est_held_ = seen;
     }
     return out;
-  };
+  }
 
-  // z (b_hat) and u as the controller holds them (sampled mode) or computes them (continuous).
-  Z z_held = z0;
-  auto held = controller_sample(0.0, x0, z0);
-  data.u_held = held.u;
-
-  auto record = [&](double t, const Vector& y) {
+  // Hands the state y at t to the observer, with u and z as the controller holds (sampled mode)
+  // or computes them (continuous mode).
+  void output(double t, const Vec& y) {
     Z z = y.template tail<M>();
-    const State x = unpack_state<kDim>(y);
-    const Reference r = evaluate(reference_, t);
+    const State x = unpack_state<N>(y);
     Input u;
-    if (sampled) {
-      u = held.u;
-      z = z_held;
+    if (sampled()) {
+      u = held_.u;
+      z = z_held_;
     } else {
-      u = apply_law(law, options_.limits, t, r, x, z_arg<Law>(z)).u;
-      if (Law::kProjection) z(0) = std::clamp(z(0), g.b_lower, g.b_upper);
+      u = apply_law(*data_.law, o_.limits, t, evaluate(sim_.reference(), t), x, z_arg<Law>(z)).u;
+      if (Law::kProjection) z(0) = std::clamp(z(0), g_.b_lower, g_.b_upper);
     }
-    const Vec6 xi = controller_.xi(x, r);
-    res.t.push_back(t);
-    res.x.push_back(x);
-    res.b_hat.push_back(z(0));
-    res.z.push_back(InternalState(z));
-    res.u.push_back(u);
-    res.ref.push_back(r);
-    res.xi.push_back(xi);
-    res.V.push_back(lyapunov_V_unchecked(controller_, x, xi));
-    res.quaternion_norm.push_back(y.template segment<4>(3).norm());
-    if (sensors) res.x_est.push_back(x_est_held);
-    if (has_wind) res.wind.push_back(data.v_wind(t));
-  };
+    Vec3 w;
+    if (data_.wind) w = data_.v_wind(t);
+    obs_.add(sim_, OutputSample<M>{t, x, z, u, y.template segment<4>(3).norm(), sensors_ ? &x_est_held_ : nullptr,
+                                   data_.wind ? &w : nullptr});
+    ++n_out_;
+    t_last_ = t;
+  }
+  void output(double t) { output(t, Vec(cv_.y())); }
+
+  // The integrator restarted at t from y() (a gust kink, a projection event, a sample).
+  void restart(double t, long& counter) {
+    cv_.add_stats(status_.stats);
+    cv_.reinit(t);
+    y_init_ = cv_.y();
+    t_init_ = t;
+    ++counter;
+  }
 
   // A CVODE failure (flag < 0) or the divergence root (CV_ROOT_RETURN): the run stops there,
-  // keeping every output so far and, last, the state where it stopped.
-  // The state CVODE was last (re)initialised with, and when: CVODE's y after a failure is its last
-  // accepted state, except when no step was accepted since, where it is CVODE's scratch
-  // (fuzz_simulator saw a zero quaternion and a zeroed velocity after a failure in the initial
-  // step-size estimate) and the state reached is this one.
-  Vector y_init = Y;
-  double t_init = 0.0;
-  auto stop = [&](int flag, double tret) {
-    long steps_since_init = 0;
-    if (flag < 0 && CVodeGetNumSteps(cv.mem, &steps_since_init) == CV_SUCCESS && steps_since_init == 0) {
-      Y = y_init;
-      tret = t_init;
+  // keeping every output so far and, last, the state where it stopped. CVODE's y after a failure
+  // is its last accepted state, except when no step was accepted since the last (re)start, where
+  // it is CVODE's scratch (fuzz_simulator saw a zero quaternion and a zeroed velocity after a
+  // failure in the initial step-size estimate) and the state reached is the one it started from.
+  void stop(int flag, double tret) {
+    if (flag < 0 && cv_.steps_since_init() == 0) {
+      cv_.y() = y_init_;
+      tret = t_init_;
     }
-    res.success = false;
-    res.flag = flag;
-    char* name = CVodeGetReturnFlagName(flag);
-    res.flag_name = name ? name : "UNKNOWN";
-    std::free(name);
-    const Vector y = Y;
+    status_.success = false;
+    status_.flag = flag;
+    status_.flag_name = Session<N>::flag_name(flag);
+    const Vec y = cv_.y();
     std::ostringstream os;
     if (flag == CV_ROOT_RETURN) {
       os << "the vehicle diverged at t = " << format_double(tret)
          << ": |r| = " << format_double(y.template segment<3>(0).norm())
          << " m, |v| = " << format_double(y.template segment<3>(7).norm())
          << " m/s, |omega| = " << format_double(y.template segment<3>(10).norm())
-         << " rad/s reached options.divergence_limit = " << format_double(options_.divergence_limit);
+         << " rad/s reached options.divergence_limit = " << format_double(o_.divergence_limit);
     } else {
-      os << "CVODE stopped at t = " << format_double(tret) << " with " << res.flag_name;
-      if (!data.failure.empty())
-        os << ": " << data.failure;
-      else if (!data.last_error.empty())
-        os << ": " << data.last_error;
+      os << Session<N>::kName << " stopped at t = " << format_double(tret) << " with " << status_.flag_name;
+      if (!data_.failure.empty())
+        os << ": " << data_.failure;
+      else if (!cv_.last_error().empty())
+        os << ": " << cv_.last_error();
     }
-    res.message = os.str();
-    if ((res.t.empty() || tret > res.t.back()) && y.allFinite()) record(tret, y);
-  };
-
-  std::size_t next = 0;
-  if (!touts.empty() && touts[0] == 0.0) {
-    record(0.0, Y);
-    next = 1;
+    status_.message = os.str();
+    if ((n_out_ == 0 || tret > t_last_) && y.allFinite()) output(tret, y);
   }
-  sunrealtype tret = 0.0;
 
-  // the wind's kinks and jumps, where CVODE is stopped and restarted (none without a gust)
-  const std::vector<double> breakpoints = wind.breakpoints(0.0, options_.t_final);
-  std::size_t bp = 0;
+  // Eq. (31) in continuous mode: b_hat reached a bound (pin it there) or f4 turned back into I_b
+  // (free it); the integrator restarts at t.
+  void projection_event(const int* found, double t) {
+    const bool lower = found[1] != 0;
+    if (data_.mode == RhsMode::Free) {
+      data_.mode = lower ? RhsMode::PinnedLower : RhsMode::PinnedUpper;
+      cv_.y()(13) = lower ? g_.b_lower : g_.b_upper;
+    } else {
+      data_.mode = RhsMode::Free;
+    }
+    restart(t, status_.stats.projection_events);
+  }
 
-  if (!sampled) {
-    check(CVodeSetStopTime(cv.mem, breakpoints.empty() ? options_.t_final : breakpoints[0]), "CVodeSetStopTime");
-    while (next < touts.size()) {
-      const int flag = CVode(cv.mem, touts[next], cv.y, &tret, CV_NORMAL);
-      if (flag < 0) {
-        stop(flag, tret);
-        break;
-      }
-      if (flag != CV_ROOT_RETURN && bp < breakpoints.size() && tret == breakpoints[bp]) {
-        // a kink of the gust: restart there, so that no step straddles it
-        add_stats(cv.mem, res.stats, newton);
-        check(CVodeReInit(cv.mem, tret, cv.y), "CVodeReInit");
-        y_init = Y;
-        t_init = tret;
-        ++res.stats.reinitialisations;
-        ++bp;
-        check(CVodeSetStopTime(cv.mem, bp < breakpoints.size() ? breakpoints[bp] : options_.t_final),
-              "CVodeSetStopTime");
-        if (tret < touts[next]) continue;
+  // Continuous mode: integrate from output to output, restarting at the gust's kinks and the
+  // projection events.
+  void continuous_loop() {
+    double tret = 0.0;
+    cv_.set_stop_time(breakpoints_.empty() ? o_.t_final : breakpoints_[0]);
+    while (next_ < touts_.size()) {
+      const int flag = cv_.advance_to(touts_[next_], &tret);
+      if (flag < 0) return stop(flag, tret);
+      if (flag != CV_ROOT_RETURN && bp_ < breakpoints_.size() && tret == breakpoints_[bp_]) {
+        restart(tret, status_.stats.reinitialisations);  // a kink of the gust: no step straddles it
+        ++bp_;
+        cv_.set_stop_time(bp_ < breakpoints_.size() ? breakpoints_[bp_] : o_.t_final);
+        if (tret < touts_[next_]) continue;
       }
       if (flag == CV_ROOT_RETURN) {
         int found[3] = {0, 0, 0};
-        CVodeGetRootInfo(cv.mem, found);
-        if (found[0] != 0) {
-          stop(flag, tret);
-          break;
-        }
-        // Eq. (31): b_hat reached a bound (pin it there) or f4 turned back into I_b (free it).
-        const int which = found[1] != 0 ? -1 : +1;
-        if (data.pinned == 0) {
-          data.pinned = which;
-          Y(13) = which < 0 ? g.b_lower : g.b_upper;
-        } else {
-          data.pinned = 0;
-        }
-        add_stats(cv.mem, res.stats, newton);
-        check(CVodeReInit(cv.mem, tret, cv.y), "CVodeReInit");
-        y_init = Y;
-        t_init = tret;
-        ++res.stats.projection_events;
-        if (tret < touts[next]) continue;
+        cv_.root_info(found);
+        if (found[0] != 0) return stop(flag, tret);
+        projection_event(found, tret);
+        if (tret < touts_[next_]) continue;
       }
-      record(touts[next], Y);
-      ++next;
+      output(touts_[next_]);
+      ++next_;
     }
-    add_stats(cv.mem, res.stats, newton);
-  } else {
-    double t_k = 0.0;
-    bool failed = false;
-    for (long k = 0; t_k < options_.t_final && !failed; ++k) {
-      const double t_next = std::min(static_cast<double>(k + 1) * dt, options_.t_final);
-      if (k > 0) {
-        add_stats(cv.mem, res.stats, newton);
-        check(CVodeReInit(cv.mem, t_k, cv.y), "CVodeReInit");
-        y_init = Y;
-        t_init = t_k;
-        ++res.stats.reinitialisations;
+  }
+
+  // Integrates to t (an output or a sensor sample) inside a sample; false when the run stopped.
+  bool advance(double t, double& tret) {
+    const int flag = cv_.advance_to(t, &tret);
+    if (flag < 0 || flag == CV_ROOT_RETURN) {
+      stop(flag, tret);
+      return false;
+    }
+    return true;
+  }
+
+  // One segment [.., seg_end] of a sample (up to a gust kink or the sample's end): the outputs and
+  // the sensor samples inside it, in time order. false when the run stopped.
+  bool segment(double seg_end, bool at_kink, double tol) {
+    double tret = 0.0;
+    cv_.set_stop_time(seg_end);
+    const double t_last = at_kink ? seg_end : seg_end + tol;
+    const double t_sensor_last = at_kink ? seg_end : seg_end - tol;
+    for (;;) {
+      const bool output_due = next_ < touts_.size() && touts_[next_] <= t_last;
+      const double t_s = sensors_ ? sensors_->next_sample_time() : INFINITY;
+      const bool sensor_due = t_s < t_sensor_last || (at_kink && t_s == seg_end);
+      if (!output_due && !sensor_due) break;
+      const bool output_first = output_due && (!sensor_due || touts_[next_] <= t_s);
+      if (!advance(output_first ? touts_[next_] : t_s, tret)) return false;
+      if (output_first) {
+        output(touts_[next_]);
+        ++next_;
+      } else {
+        sensors_->sample(t_s, unpack_state<N>(Vec(cv_.y())));
       }
+    }
+    return tret >= seg_end || advance(seg_end, tret);
+  }
+
+  // Sampled mode: zero-order hold of u over each sample [t_k, t_next], the controller's update at
+  // t_next and a restart of the integrator there.
+  void sampled_loop() {
+    double t_k = 0.0;
+    for (long k = 0; t_k < o_.t_final; ++k) {
+      const double t_next = std::min(static_cast<double>(k + 1) * dt_, o_.t_final);
+      if (k > 0) restart(t_k, status_.stats.reinitialisations);
       // An output time within rounding of the sample time (0.05 k against 0.001 j) belongs to this
       // sample: CVODE stops at t_next (its stop time) and the output is recorded there; left to
       // the next sample it would be too close to that sample's start for CVODE (CV_TOO_CLOSE).
-      const double tol = 4.0 * std::numeric_limits<double>::epsilon() * std::abs(t_next);
       // A sensor sample within that rounding of t_next is taken at the controller's sample below;
       // the others read the true state from CVODE's dense output (no restart).
-      while (bp < breakpoints.size() && breakpoints[bp] <= t_k + tol) ++bp;
+      const double tol = 4.0 * std::numeric_limits<double>::epsilon() * std::abs(t_next);
+      while (bp_ < breakpoints_.size() && breakpoints_[bp_] <= t_k + tol) ++bp_;
       for (;;) {  // one segment per gust kink inside the sample (almost always one in all)
-        const bool at_kink = bp < breakpoints.size() && breakpoints[bp] < t_next - tol;
-        const double seg_end = at_kink ? breakpoints[bp] : t_next;
-        check(CVodeSetStopTime(cv.mem, seg_end), "CVodeSetStopTime");
-        const double t_last = at_kink ? seg_end : t_next + tol;
-        const double t_sensor_last = at_kink ? seg_end : t_next - tol;
-        for (;;) {
-          const bool output_due = next < touts.size() && touts[next] <= t_last;
-          const double t_s = sensors ? sensors->next_sample_time() : INFINITY;
-          const bool sensor_due = t_s < t_sensor_last || (at_kink && t_s == seg_end);
-          if (!output_due && !sensor_due) break;
-          const bool output_first = output_due && (!sensor_due || touts[next] <= t_s);
-          const int flag = CVode(cv.mem, output_first ? touts[next] : t_s, cv.y, &tret, CV_NORMAL);
-          if (flag < 0 || flag == CV_ROOT_RETURN) {
-            stop(flag, tret);
-            failed = true;
-            break;
-          }
-          if (output_first) {
-            record(touts[next], Y);
-            ++next;
-          } else {
-            sensors->sample(t_s, unpack_state<kDim>(Vector(Y)));
-          }
-        }
-        if (failed) break;
-        if (tret < seg_end) {
-          const int flag = CVode(cv.mem, seg_end, cv.y, &tret, CV_NORMAL);
-          if (flag < 0 || flag == CV_ROOT_RETURN) {
-            stop(flag, tret);
-            failed = true;
-            break;
-          }
-        }
+        const bool at_kink = bp_ < breakpoints_.size() && breakpoints_[bp_] < t_next - tol;
+        const double seg_end = at_kink ? breakpoints_[bp_] : t_next;
+        if (!segment(seg_end, at_kink, tol)) return;
         if (!at_kink) break;
-        // a kink of the gust inside the sample: restart there, so that no step straddles it
-        add_stats(cv.mem, res.stats, newton);
-        check(CVodeReInit(cv.mem, seg_end, cv.y), "CVodeReInit");
-        y_init = Y;
-        t_init = seg_end;
-        ++res.stats.reinitialisations;
-        ++bp;
+        restart(seg_end, status_.stats.reinitialisations);  // a kink of the gust: no step straddles it
+        ++bp_;
       }
-      if (failed) break;
-      // the controller's sample at t_next: Euler step of (31) with projection, then the new input
-      // (a plug-in's z: the Euler step of its dz/dt, unbounded)
-      if constexpr (Law::kProjection)
-        z_held(0) = std::clamp(z_held(0) + dt * held.b_hat_dot, g.b_lower, g.b_upper);
-      else
-        z_held += dt * z_rate(held);
-      Vector y = Y;
-      y.template segment<4>(3).normalize();
-      y.template tail<M>() = z_held;
-      Y = y;
-      const State x_next = unpack_state<kDim>(y);
-      if (sensors) sensors->sample(t_next + tol, x_next);
-      if (turbulence) data.turbulence = turbulence->step();
-      held = controller_sample(t_next, x_next, z_held);
-      data.u_held = held.u;
+      sample(t_next, tol);
       t_k = t_next;
     }
-    add_stats(cv.mem, res.stats, newton);
   }
 
-  res.t_end = res.t.empty() ? 0.0 : res.t.back();
-  res.stats.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  return res;
-}
+  // The controller's sample at t: Euler step of (31) with projection (a plug-in's z: the Euler
+  // step of its dz/dt, unbounded), then the new input held until the next sample.
+  void sample(double t, double tol) {
+    if constexpr (Law::kProjection)
+      z_held_(0) = std::clamp(z_held_(0) + dt_ * held_.b_hat_dot, g_.b_lower, g_.b_upper);
+    else
+      z_held_ += dt_ * z_rate(held_);
+    Vec y = cv_.y();
+    y.template segment<4>(3).normalize();
+    y.template tail<M>() = z_held_;
+    cv_.y() = y;
+    const State x = unpack_state<N>(y);
+    if (sensors_) sensors_->sample(t + tol, x);
+    if (turbulence_) data_.turbulence = turbulence_->step();
+    held_ = controller_sample(t, x, z_held_);
+    data_.u_held = held_.u;
+  }
+
+  const Simulator& sim_;
+  const SimulationOptions& o_;
+  const Gains& g_;
+  const WindOptions& wind_;
+  Observer& obs_;
+  RunStatus& status_;
+  const std::vector<double> touts_;
+  LoopData<Law> data_;
+  Session<N> cv_;
+  const double dt_;
+  const bool modified_;
+  std::optional<Turbulence> turbulence_;
+  std::optional<SensingLoop> sensors_;
+  State x_est_held_;
+  Z z_held_;
+  decltype(std::declval<const Law&>()(0.0, Reference(), State(), z_arg<Law>(Z()))) held_;
+  Vec y_init_;  // the state the integrator was last (re)started from, and when
+  double t_init_ = 0.0;
+  const std::vector<double> breakpoints_;
+  std::size_t bp_ = 0;    // the next gust kink
+  std::size_t next_ = 0;  // the next output time
+  std::size_t n_out_ = 0;
+  double t_last_ = 0.0;  // the last output's time
+};
 
 }  // namespace
 
-SimulationResult Simulator::run(const State& x0, double b_hat0, std::optional<std::uint64_t> seed) const {
+namespace {
+// b_hat0 as the law needs it (checked), and a plug-in's z(0) in z0.
+}  // namespace
+
+template <class Observer, class Status>
+void Simulator::simulate(const State& x0, std::optional<double> b_hat0_arg, std::optional<std::uint64_t> seed,
+                         Observer& obs, Status& status) const {
   x0.validate("x0");
   const Gains& g = controller_.gains();
+  double b_hat0 = 0.0;
   InternalState z0 = InternalState::Zero(1);  // a plug-in's z(0)
   if (plugin_) {
-    b_hat0 = 0.0;
     if (const auto* user = std::get_if<ControllerPtr>(&*plugin_)) {
       const int m = (*user)->internal_dim();
       if (m == 1) {
@@ -1065,12 +1051,14 @@ SimulationResult Simulator::run(const State& x0, double b_hat0, std::optional<st
     }
     b_hat0 = z0(0);
   } else if (kind_ == ControllerKind::Adaptive) {
+    if (!b_hat0_arg) throw_invalid("b_hat0 is required for the adaptive controller (a value in I_b), got none");
+    b_hat0 = *b_hat0_arg;
     require_positive(b_hat0, "b_hat0");
     if (b_hat0 < g.b_lower || b_hat0 > g.b_upper)
       throw_invalid("b_hat0 must lie in I_b = [" + format_double(g.b_lower) + ", " + format_double(g.b_upper) +
                     "], got " + format_double(b_hat0));
   } else {
-    b_hat0 = controller_.params().b_w;
+    b_hat0 = controller_.params().b_w;  // PFL: b_hat is the model's b_w, whatever was given
   }
   SensingOptions sensing = options_.sensing;
   WindOptions wind = options_.wind;
@@ -1078,15 +1066,73 @@ SimulationResult Simulator::run(const State& x0, double b_hat0, std::optional<st
     sensing.seed = sample_seed(*seed, 1);
     wind.seed = sample_seed(*seed, 2);
   }
-  return with_law([&](const auto& law) {
+  with_law([&](const auto& law) {
     using L = std::decay_t<decltype(law)>;
     Eigen::Matrix<double, L::kZ, 1> z;
     if constexpr (L::kZ == 1)
       z(0) = b_hat0;
     else
       z = z0.head<L::kZ>();
-    return run_with(*this, law, x0, z, sensing, wind);
+    if (options_.method == Method::Erk)  // one dispatch per run
+      Run<L, Observer, ErkSession>(*this, law, x0, z, sensing, wind, obs, status).run();
+    else
+      Run<L, Observer, CvodeSession>(*this, law, x0, z, sensing, wind, obs, status).run();
   });
+}
+
+SimulationResult Simulator::run(const State& x0, std::optional<double> b_hat0,
+                                std::optional<std::uint64_t> seed) const {
+  SimulationResult res;
+  Recorder rec(res);
+  simulate(x0, b_hat0, seed, rec, res);
+  return res;
+}
+
+RunDigest Simulator::run_digest(const State& x0, std::optional<double> b_hat0, double settle_tilt,
+                                std::optional<std::uint64_t> seed) const {
+  if (std::isnan(settle_tilt)) throw_invalid("settle_tilt must not be NaN, got nan");
+  RunDigest d;
+  Summariser sum(d, settle_tilt);
+  simulate(x0, b_hat0, seed, sum, d);
+  return d;
+}
+
+// ---------------------------------------------------------------------------------------
+// The struct-of-arrays result's rows
+
+State SimulationResult::state(std::size_t i) const {
+  const auto k = static_cast<Eigen::Index>(i);
+  State x;
+  x.r = r.row(k).transpose();
+  x.R = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(R.row(k).data());
+  x.v = v.row(k).transpose();
+  x.omega = omega.row(k).transpose();
+  return x;
+}
+
+Input SimulationResult::input(std::size_t i) const { return u.row(static_cast<Eigen::Index>(i)).transpose(); }
+
+Reference SimulationResult::reference(std::size_t i) const {
+  const auto k = static_cast<Eigen::Index>(i);
+  Reference ref;
+  ref.phi = phi.row(k).transpose();
+  ref.phi_dot = phi_dot.row(k).transpose();
+  ref.phi_ddot = phi_ddot.row(k).transpose();
+  return ref;
+}
+
+InternalState SimulationResult::internal_state(std::size_t i) const {
+  return z.row(static_cast<Eigen::Index>(i)).transpose();
+}
+
+State SimulationResult::estimate(std::size_t i) const {
+  const auto k = static_cast<Eigen::Index>(i);
+  State x;
+  x.r = r_est.row(k).transpose();
+  x.R = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(R_est.row(k).data());
+  x.v = v_est.row(k).transpose();
+  x.omega = omega_est.row(k).transpose();
+  return x;
 }
 
 }  // namespace vcpflight

@@ -7,8 +7,9 @@
 #include <sstream>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+
+#include "eigenvalues.hpp"
 
 namespace vcpflight {
 
@@ -117,7 +118,7 @@ void require_spd(const Eigen::Ref<const Eigen::MatrixXd>& m, ArgName name) {
     throw_invalid(name.str() + " must be symmetric positive definite; it is not symmetric (||M - M^T||_F / ||M||_F = " +
                   format_double(asym) + ")");
   const Eigen::MatrixXd sym = symmetric_part(m);
-  const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(sym, Eigen::EigenvaluesOnly).eigenvalues()(0);
+  const double lmin = detail::symmetric_eigenvalues(sym)(0);
   if (!(lmin > 0.0) || sym.llt().info() != Eigen::Success)
     throw_invalid(name.str() + " must be symmetric positive definite; its smallest eigenvalue is " +
                   format_double(lmin));
@@ -132,7 +133,7 @@ void require_spsd(const Eigen::Ref<const Eigen::MatrixXd>& m, ArgName name) {
                   " must be symmetric positive semidefinite; it is not symmetric (||M - M^T||_F / ||M||_F = " +
                   format_double(asym) + ")");
   const Eigen::MatrixXd sym = symmetric_part(m);
-  const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(sym, Eigen::EigenvaluesOnly).eigenvalues();
+  const Eigen::VectorXd ev = detail::symmetric_eigenvalues(sym);
   const double lmax = std::max(ev.cwiseAbs().maxCoeff(), 1e-300);
   if (ev(0) < -1e-12 * lmax)
     throw_invalid(name.str() + " must be symmetric positive semidefinite; its smallest eigenvalue is " +

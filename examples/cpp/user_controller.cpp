@@ -44,10 +44,11 @@ int main() {
   x0.r = Vec3(0.0, 0.0, 0.28);
   x0.R = axis_angle(Vec3::UnitX(), M_PI / 6);
   const SimulationResult r = sim.run(x0, 0.0);
-  const State& x = r.x.back();
+  const State& x = r.state(r.size() - 1);
   const double tilt = tilt_angle(x.R) * 180.0 / M_PI;
   std::printf("%s: success %d, %zu outputs, CVODE steps %ld; at %.1f s: altitude %.5f m, tilt %.3g deg\n",
-              sim.controller_name().c_str(), r.success ? 1 : 0, r.t.size(), r.stats.steps, r.t.back(), x.r.z(), tilt);
+              sim.controller_name().c_str(), r.success ? 1 : 0, r.size(), r.stats.steps, r.t[r.size() - 1], x.r.z(),
+              tilt);
   if (!(r.success && std::abs(x.r.z() - 0.3) < 1e-3 && tilt < 1.0)) return 1;
   std::printf("user controller ok\n");
   return 0;

@@ -7,6 +7,7 @@ pybind11_add_module(_core MODULE
   bind_constrained.cpp
   bind_control.cpp
   bind_core.cpp
+  bind_enums.cpp
   bind_scenarios.cpp
   bind_sim.cpp
   bind_equilibria.cpp

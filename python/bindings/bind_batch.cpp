@@ -13,6 +13,8 @@
 #include "bind_plugins.hpp"
 #include "bindings.hpp"
 #include "convert.hpp"
+#include "enums.hpp"
+#include "fields_binding.hpp"
 #include "vcpflight/batch.hpp"
 #include "vcpflight/metrics.hpp"
 #include "vcpflight/validation.hpp"
@@ -20,17 +22,6 @@
 namespace vcpflight::bindings {
 
 namespace {
-
-ControllerKind kind_of(const std::string& kind) {
-  if (kind == "pfl") return ControllerKind::Pfl;
-  if (kind == "adaptive") return ControllerKind::Adaptive;
-  if (kind == "plugin") return ControllerKind::Plugin;
-  throw InvalidArgument("kind must be one of 'pfl', 'adaptive', 'plugin', got '" + kind + "'");
-}
-
-const char* kind_name(ControllerKind k) {
-  return k == ControllerKind::Pfl ? "pfl" : k == ControllerKind::Adaptive ? "adaptive" : "plugin";
-}
 
 // Runs f() with the GIL released, then re-raises (GIL held) an exception a Python controller
 // raised during the runs (the runs it stopped are FAILED; the others went on).
@@ -119,7 +110,7 @@ void bind_batch(py::module_& m) {
   m.def("sample_seed", &sample_seed, py::arg("seed"), py::arg("index"),
         "The seed of sample `index` (>= 0) of a study with master seed `seed`: a bijective 64-bit mix, so\n"
         "distinct indices get distinct seeds.");
-  m.def(
+  analysis_submodule(m).def(
       "regulation_set_distance",
       [](const VehicleParams& p, double alpha, ArrayLike phi0, const State& x, bool inverted) {
         p.validate();
@@ -138,6 +129,17 @@ void bind_batch(py::module_& m) {
         "t[i] after which values < threshold at every output (t[0] if from the start; NaN counts as not below),\n"
         "NaN if the last value is not below. t and values: one entry per output.");
 
+  py::class_<OutcomeCriteria> criteria(m, "OutcomeCriteria",
+                                       "How a regulation run is classified at t_final (SI, angles in rad).");
+  def_fields(criteria);
+  py::class_<RegulationStudy> study(
+      m, "RegulationStudy",
+      "A regulation study: the vehicle (also the controller's model), the controller, the distribution of\n"
+      "initial conditions, the options and the outcome criteria (SI units; immutable, use replace()).\n"
+      "BatchRunner(study=...) runs it.");
+  def_fields(study).def_static("default_options", &RegulationStudy::default_options,
+                               "t_final = 20 s, output_dt = 0.01 s, Adams, rtol = 1e-6, atol = 1e-9.");
+
   const RegulationStudy d;
   py::class_<BatchRunner>(m, "BatchRunner",
                           "Monte Carlo regulation study of Theorems 7 (PFL (15)) and 8 (adaptive (30)-(31)), or of a\n"
@@ -145,39 +147,41 @@ void bind_batch(py::module_& m) {
                           "from random initial conditions (attitudes uniform on SO(3)) to the VCP set point, on a C++\n"
                           "thread pool, keeping a few scalars per run. Sample i depends only on (seed, i). SI units,\n"
                           "angles in rad. Immutable.")
-      .def(py::init([](const VehicleParams* plant, const Gains* gains, std::optional<std::string> kind,
-                       py::handle controller, ArrayLike set_point, ArrayLike vcp_offset, double v_max, double omega_max,
-                       bool random_b_hat, std::optional<double> b_hat0, std::uint64_t seed,
-                       const SimulationOptions* options, double upright_tilt, double inverted_tilt, double xi_tol,
-                       double omega_xy_tol, double settle_tilt) {
-             RegulationStudy s;
-             if (plant) s.plant = *plant;
-             if (gains) s.gains = *gains;
-             s.kind = kind ? kind_of(*kind) : controller.is_none() ? ControllerKind::Adaptive : ControllerKind::Plugin;
-             if (s.kind == ControllerKind::Plugin && controller.is_none())
-               throw InvalidArgument("kind 'plugin' needs a controller");
-             if (s.kind != ControllerKind::Plugin && !controller.is_none())
-               throw InvalidArgument(
-                   std::string("a controller closes the loop instead of the VCP controller: kind must be "
-                               "'plugin' or None with it, got '") +
-                   kind_name(s.kind) + "'");
-             if (!set_point.is_none()) s.set_point = to_vec3(set_point, "set_point");
-             if (!vcp_offset.is_none()) s.vcp_offset = to_vec3(vcp_offset, "vcp_offset");
-             s.v_max = v_max;
-             s.omega_max = omega_max;
-             s.random_b_hat = random_b_hat;
-             s.b_hat0 = b_hat0 ? *b_hat0 : 0.0;
-             if (b_hat0) require_positive(*b_hat0, "b_hat0");
-             s.seed = seed;
-             if (options) s.options = *options;
-             s.criteria.upright_tilt = upright_tilt;
-             s.criteria.inverted_tilt = inverted_tilt;
-             s.criteria.xi_tol = xi_tol;
-             s.criteria.omega_xy_tol = omega_xy_tol;
-             s.criteria.settle_tilt = settle_tilt;
-             if (s.kind == ControllerKind::Plugin) return BatchRunner(s, to_plugin(controller));
-             return BatchRunner(s);
-           }),
+      .def(py::init(
+               [](const VehicleParams* plant, const Gains* gains, py::typing::Optional<EnumArg<ControllerKind>> kind,
+                  py::handle controller, ArrayLike set_point, ArrayLike vcp_offset, double v_max, double omega_max,
+                  bool random_b_hat, std::optional<double> b_hat0, std::uint64_t seed, const SimulationOptions* options,
+                  double upright_tilt, double inverted_tilt, double xi_tol, double omega_xy_tol, double settle_tilt) {
+                 RegulationStudy s;
+                 if (plant) s.plant = *plant;
+                 if (gains) s.gains = *gains;
+                 s.kind = !kind.is_none()        ? enum_arg<ControllerKind>(kind, "kind")
+                          : controller.is_none() ? ControllerKind::Adaptive
+                                                 : ControllerKind::Plugin;
+                 if (s.kind == ControllerKind::Plugin && controller.is_none())
+                   throw InvalidArgument("kind 'plugin' needs a controller");
+                 if (s.kind != ControllerKind::Plugin && !controller.is_none())
+                   throw InvalidArgument(
+                       std::string("a controller closes the loop instead of the VCP controller: kind must be "
+                                   "'plugin' or None with it, got '") +
+                       enum_name(s.kind) + "'");
+                 if (!set_point.is_none()) s.set_point = to_vec3(set_point, "set_point");
+                 if (!vcp_offset.is_none()) s.vcp_offset = to_vec3(vcp_offset, "vcp_offset");
+                 s.v_max = v_max;
+                 s.omega_max = omega_max;
+                 s.random_b_hat = random_b_hat;
+                 s.b_hat0 = b_hat0 ? *b_hat0 : 0.0;
+                 if (b_hat0) require_positive(*b_hat0, "b_hat0");
+                 s.seed = seed;
+                 if (options) s.options = *options;
+                 s.criteria.upright_tilt = upright_tilt;
+                 s.criteria.inverted_tilt = inverted_tilt;
+                 s.criteria.xi_tol = xi_tol;
+                 s.criteria.omega_xy_tol = omega_xy_tol;
+                 s.criteria.settle_tilt = settle_tilt;
+                 if (s.kind == ControllerKind::Plugin) return BatchRunner(s, to_plugin(controller));
+                 return BatchRunner(s);
+               }),
            py::arg("plant") = nullptr, py::arg("gains") = nullptr, py::arg("kind") = py::none(), py::kw_only(),
            py::arg("controller") = py::none(), py::arg("set_point") = py::none(), py::arg("vcp_offset") = py::none(),
            py::arg("v_max") = d.v_max, py::arg("omega_max") = d.omega_max, py::arg("random_b_hat") = d.random_b_hat,
@@ -199,13 +203,29 @@ void bind_batch(py::module_& m) {
            "master seed; options: SimulationOptions (None: default_options()); outcome criteria at t_final:\n"
            "upright_tilt [rad] in (0, pi/2), inverted_tilt [rad] in (pi/2, pi), xi_tol on |xi| [m, m/s],\n"
            "omega_xy_tol on |(omega_1, omega_2)| [rad/s], settle_tilt [rad] in (0, pi) for the settle time.")
+      .def(py::init([](const RegulationStudy& study, py::handle controller) {
+             if (study.kind == ControllerKind::Plugin) {
+               if (controller.is_none()) throw InvalidArgument("study.kind 'plugin' needs a controller");
+               return BatchRunner(study, to_plugin(controller));
+             }
+             if (!controller.is_none())
+               throw InvalidArgument(std::string("a controller closes the loop instead of the VCP controller: "
+                                                 "study.kind must be 'plugin' with it, got '") +
+                                     enum_name(study.kind) + "'");
+             return BatchRunner(study);
+           }),
+           py::kw_only(), py::arg("study"), py::arg("controller") = py::none(),
+           "The study as one value (RegulationStudy); controller: the plug-in controller of a study of kind\n"
+           "'plugin' (see the keyword form).")
       .def_static("default_options", &RegulationStudy::default_options,
                   "t_final = 20 s, output_dt = 0.01 s, Adams, rtol = 1e-6, atol = 1e-9.")
       .def_static("resolve_threads", &BatchRunner::resolve_threads, py::arg("threads"),
                   "The thread count `threads` stands for (0: the hardware concurrency).")
       .def_property_readonly("plant", [](const BatchRunner& b) { return b.study().plant; })
       .def_property_readonly("gains", [](const BatchRunner& b) { return b.study().gains; })
-      .def_property_readonly("kind", [](const BatchRunner& b) { return kind_name(b.study().kind); })
+      .def_property_readonly("kind", [](const BatchRunner& b) { return b.study().kind; })
+      .def_property_readonly(
+          "study", [](const BatchRunner& b) { return b.study(); }, "The RegulationStudy this runner runs.")
       .def_property_readonly("controller_name", &BatchRunner::controller_name,
                              "'pfl', 'adaptive', 'geometric', 'cascade' or a Python controller's class name.")
       .def_property_readonly("regulated_com", &BatchRunner::regulated_com,
@@ -218,17 +238,7 @@ void bind_batch(py::module_& m) {
       .def_property_readonly("random_b_hat", [](const BatchRunner& b) { return b.study().random_b_hat; })
       .def_property_readonly("seed", [](const BatchRunner& b) { return b.study().seed; })
       .def_property_readonly("options", [](const BatchRunner& b) { return b.study().options; })
-      .def_property_readonly("criteria",
-                             [](const BatchRunner& b) -> py::typing::Dict<py::str, py::float_> {
-                               const OutcomeCriteria& c = b.study().criteria;
-                               py::dict out;
-                               out["upright_tilt"] = c.upright_tilt;
-                               out["inverted_tilt"] = c.inverted_tilt;
-                               out["xi_tol"] = c.xi_tol;
-                               out["omega_xy_tol"] = c.omega_xy_tol;
-                               out["settle_tilt"] = c.settle_tilt;
-                               return out;
-                             })
+      .def_property_readonly("criteria", [](const BatchRunner& b) { return b.study().criteria; })
       .def(
           "initial_condition",
           [](const BatchRunner& b, std::int64_t index) { return initial_condition_tuple(b.initial_condition(index)); },
@@ -283,7 +293,7 @@ void bind_batch(py::module_& m) {
           "Runs the given States (b_hat0: one per state, None: the study's), as run_range; index = position.")
       .def("__repr__", [](const BatchRunner& b) {
         const RegulationStudy& s = b.study();
-        return "BatchRunner(kind='" + std::string(kind_name(s.kind)) + "'" +
+        return "BatchRunner(kind='" + std::string(enum_name(s.kind)) + "'" +
                (s.kind == ControllerKind::Plugin ? ", controller='" + b.controller_name() + "'" : std::string()) +
                ", set_point=" + format_matrix(s.set_point) + ", vcp_offset=" + format_matrix(s.vcp_offset) +
                ", v_max=" + format_double(s.v_max) + ", omega_max=" + format_double(s.omega_max) +

@@ -9,6 +9,7 @@
 
 #include "bindings.hpp"
 #include "convert.hpp"
+#include "fields_binding.hpp"
 #include "vcpflight/estimator.hpp"
 #include "vcpflight/feasibility.hpp"
 #include "vcpflight/robust_adaptation.hpp"
@@ -30,16 +31,6 @@ ReferenceTrajectory reference_arg(py::handle obj) {
                        std::string(py::str(py::type::handle_of(obj).attr("__name__"))));
 }
 
-template <class E>
-E enum_arg(const std::string& value, const char* name, std::initializer_list<std::pair<const char*, E>> choices) {
-  std::string allowed;
-  for (const auto& [text, e] : choices) {
-    if (value == text) return e;
-    allowed += (allowed.empty() ? "'" : ", '") + std::string(text) + "'";
-  }
-  throw InvalidArgument(std::string(name) + " must be one of " + allowed + ", got '" + value + "'");
-}
-
 py::array_t<double> inputs_array(const std::vector<Input>& u) {
   py::array_t<double> out({static_cast<py::ssize_t>(u.size()), py::ssize_t{4}});
   double* d = out.mutable_data();
@@ -49,21 +40,9 @@ py::array_t<double> inputs_array(const std::vector<Input>& u) {
 }
 
 void bind_sensors(py::module_& m) {
-  const MocapParams dm;
-  py::class_<MocapParams>(m, "MocapParams",
-                          "Motion capture: rate [Hz], position_std [m], attitude_std [rad] per axis, latency [s].")
-      .def(py::init([](double rate, double position_std, double attitude_std, double latency) {
-             MocapParams p{rate, position_std, attitude_std, latency};
-             p.validate();
-             return p;
-           }),
-           py::kw_only(), py::arg("rate") = dm.rate, py::arg("position_std") = dm.position_std,
-           py::arg("attitude_std") = dm.attitude_std, py::arg("latency") = dm.latency)
-      .def_readonly("rate", &MocapParams::rate)
-      .def_readonly("position_std", &MocapParams::position_std)
-      .def_readonly("attitude_std", &MocapParams::attitude_std)
-      .def_readonly("latency", &MocapParams::latency)
-      .def("__repr__", &MocapParams::repr);
+  py::class_<MocapParams> mocap(
+      m, "MocapParams", "Motion capture: rate [Hz], position_std [m], attitude_std [rad] per axis, latency [s].");
+  def_fields(mocap);
   py::class_<MocapMeasurement>(m, "MocapMeasurement",
                                "One motion capture frame: index, t_sample, t_available [s], r [m], R.")
       .def_readonly("index", &MocapMeasurement::index)
@@ -83,28 +62,12 @@ void bind_sensors(py::module_& m) {
            "The newest frame delivered by time t [s] (-1 if none).")
       .def("measure", &MotionCapture::measure, py::arg("k"), py::arg("truth"), "Frame k of the true State at t_k.")
       .def("__repr__", &MotionCapture::repr);
-  const GyroParams dg;
-  py::class_<GyroParams>(
+  py::class_<GyroParams> gyro(
       m, "GyroParams",
-      "Rate gyro: rate [Hz], noise_density [rad/s/sqrt(Hz)], bias_walk [rad/s^2/sqrt(Hz)], bias0 [rad/s].")
-      .def(py::init([](double rate, double noise_density, double bias_walk, ArrayLike bias0) {
-             GyroParams p;
-             p.rate = rate;
-             p.noise_density = noise_density;
-             p.bias_walk = bias_walk;
-             if (!bias0.is_none()) p.bias0 = to_vec3(bias0, "bias0");
-             p.validate();
-             return p;
-           }),
-           py::kw_only(), py::arg("rate") = dg.rate, py::arg("noise_density") = dg.noise_density,
-           py::arg("bias_walk") = dg.bias_walk, py::arg("bias0") = py::none())
-      .def_readonly("rate", &GyroParams::rate)
-      .def_readonly("noise_density", &GyroParams::noise_density)
-      .def_readonly("bias_walk", &GyroParams::bias_walk)
-      .def_readonly("bias0", &GyroParams::bias0)
+      "Rate gyro: rate [Hz], noise_density [rad/s/sqrt(Hz)], bias_walk [rad/s^2/sqrt(Hz)], bias0 [rad/s].");
+  def_fields(gyro)
       .def_property_readonly("sample_std", &GyroParams::sample_std)
-      .def_property_readonly("bias_step_std", &GyroParams::bias_step_std)
-      .def("__repr__", &GyroParams::repr);
+      .def_property_readonly("bias_step_std", &GyroParams::bias_step_std);
   py::class_<Gyro>(m, "Gyro", "A rate gyro with white noise and a random-walk bias; samples come in order.")
       .def(py::init<const GyroParams&, std::uint64_t>(), py::arg("params"), py::arg("seed"))
       .def_property_readonly("bias", &Gyro::bias)
@@ -116,25 +79,9 @@ void bind_sensors(py::module_& m) {
 }
 
 void bind_estimator(py::module_& m) {
-  const AttitudeFilterParams da;
-  py::class_<AttitudeFilterParams>(m, "AttitudeFilterParams",
-                                   "MEKF noise: gyro noise_density, bias_walk, mocap attitude_std, priors (SI).")
-      .def(py::init([](double noise_density, double bias_walk, double attitude_std, double initial_attitude_std,
-                       double initial_bias_std) {
-             AttitudeFilterParams p{noise_density, bias_walk, attitude_std, initial_attitude_std, initial_bias_std};
-             p.validate();
-             return p;
-           }),
-           py::kw_only(), py::arg("noise_density") = da.noise_density, py::arg("bias_walk") = da.bias_walk,
-           py::arg("attitude_std") = da.attitude_std, py::arg("initial_attitude_std") = da.initial_attitude_std,
-           py::arg("initial_bias_std") = da.initial_bias_std)
-      .def_static("matching", &AttitudeFilterParams::matching, py::arg("gyro"), py::arg("mocap"))
-      .def_readonly("noise_density", &AttitudeFilterParams::noise_density)
-      .def_readonly("bias_walk", &AttitudeFilterParams::bias_walk)
-      .def_readonly("attitude_std", &AttitudeFilterParams::attitude_std)
-      .def_readonly("initial_attitude_std", &AttitudeFilterParams::initial_attitude_std)
-      .def_readonly("initial_bias_std", &AttitudeFilterParams::initial_bias_std)
-      .def("__repr__", &AttitudeFilterParams::repr);
+  py::class_<AttitudeFilterParams> attitude(
+      m, "AttitudeFilterParams", "MEKF noise: gyro noise_density, bias_walk, mocap attitude_std, priors (SI).");
+  def_fields(attitude).def_static("matching", &AttitudeFilterParams::matching, py::arg("gyro"), py::arg("mocap"));
   py::class_<AttitudeFilter>(m, "AttitudeFilter", "Multiplicative EKF on SO(3) with gyro bias (6 error states).")
       .def(py::init([](const AttitudeFilterParams& p, ArrayLike R0, ArrayLike bias0) {
              return AttitudeFilter(p, to_mat3(R0, "R0"), bias0.is_none() ? Vec3::Zero() : to_vec3(bias0, "bias0"));
@@ -155,23 +102,9 @@ void bind_estimator(py::module_& m) {
           },
           py::arg("R_true"), py::arg("b_true"))
       .def("__repr__", &AttitudeFilter::repr);
-  const PositionFilterParams dp;
-  py::class_<PositionFilterParams>(m, "PositionFilterParams",
-                                   "Position KF: accel_psd [m^2/s^3], position_std [m], priors [m, m/s].")
-      .def(
-          py::init([](double accel_psd, double position_std, double initial_position_std, double initial_velocity_std) {
-            PositionFilterParams p{accel_psd, position_std, initial_position_std, initial_velocity_std};
-            p.validate();
-            return p;
-          }),
-          py::kw_only(), py::arg("accel_psd") = dp.accel_psd, py::arg("position_std") = dp.position_std,
-          py::arg("initial_position_std") = dp.initial_position_std,
-          py::arg("initial_velocity_std") = dp.initial_velocity_std)
-      .def_readonly("accel_psd", &PositionFilterParams::accel_psd)
-      .def_readonly("position_std", &PositionFilterParams::position_std)
-      .def_readonly("initial_position_std", &PositionFilterParams::initial_position_std)
-      .def_readonly("initial_velocity_std", &PositionFilterParams::initial_velocity_std)
-      .def("__repr__", &PositionFilterParams::repr);
+  py::class_<PositionFilterParams> position(m, "PositionFilterParams",
+                                            "Position KF: accel_psd [m^2/s^3], position_std [m], priors [m, m/s].");
+  def_fields(position);
   py::class_<PositionFilter>(m, "PositionFilter", "Constant-velocity Kalman filter with a known acceleration input.")
       .def(py::init([](const PositionFilterParams& p, ArrayLike r0, ArrayLike v0) {
              return PositionFilter(p, to_vec3(r0, "r0"), v0.is_none() ? Vec3::Zero() : to_vec3(v0, "v0"));
@@ -195,53 +128,13 @@ void bind_estimator(py::module_& m) {
 }
 
 void bind_wind(py::module_& m) {
-  const Gust dg;
-  py::class_<Gust>(m, "Gust",
-                   "A discrete gust: shape 'none', 'step' or 'one_minus_cos', amplitude [m/s], t_start,\n"
-                   "duration [s] (time to the peak), hold.")
-      .def(py::init([](const std::string& shape, ArrayLike amplitude, double t_start, double duration, bool hold) {
-             Gust g;
-             g.shape = enum_arg<GustShape>(
-                 shape, "shape",
-                 {{"none", GustShape::None}, {"step", GustShape::Step}, {"one_minus_cos", GustShape::OneMinusCos}});
-             if (!amplitude.is_none()) g.amplitude = to_vec3(amplitude, "amplitude");
-             g.t_start = t_start;
-             g.duration = duration;
-             g.hold = hold;
-             g.validate();
-             return g;
-           }),
-           py::kw_only(), py::arg("shape") = "none", py::arg("amplitude") = py::none(), py::arg("t_start") = dg.t_start,
-           py::arg("duration") = dg.duration, py::arg("hold") = dg.hold)
-      .def_property_readonly("shape",
-                             [](const Gust& g) {
-                               const char* names[] = {"none", "step", "one_minus_cos"};
-                               return std::string(names[static_cast<int>(g.shape)]);
-                             })
-      .def_readonly("amplitude", &Gust::amplitude)
-      .def_readonly("t_start", &Gust::t_start)
-      .def_readonly("duration", &Gust::duration)
-      .def_readonly("hold", &Gust::hold)
-      .def("at", &Gust::at, py::arg("t"), "The gust velocity [m/s] at t [s].")
-      .def("__repr__", &Gust::repr);
-  const TurbulenceParams dt;
-  py::class_<TurbulenceParams>(m, "TurbulenceParams",
-                               "Turbulence: sigma per axis [m/s], length_scale L [m], airspeed V [m/s] (tau = L / V).")
-      .def(py::init([](ArrayLike sigma, double length_scale, double airspeed) {
-             TurbulenceParams p;
-             if (!sigma.is_none()) p.sigma = to_vec3(sigma, "sigma");
-             p.length_scale = length_scale;
-             p.airspeed = airspeed;
-             p.validate();
-             return p;
-           }),
-           py::kw_only(), py::arg("sigma") = py::none(), py::arg("length_scale") = dt.length_scale,
-           py::arg("airspeed") = dt.airspeed)
-      .def_readonly("sigma", &TurbulenceParams::sigma)
-      .def_readonly("length_scale", &TurbulenceParams::length_scale)
-      .def_readonly("airspeed", &TurbulenceParams::airspeed)
-      .def_property_readonly("correlation_time", &TurbulenceParams::correlation_time)
-      .def("__repr__", &TurbulenceParams::repr);
+  py::class_<Gust> gust(m, "Gust",
+                        "A discrete gust: shape 'none', 'step' or 'one_minus_cos', amplitude [m/s], t_start,\n"
+                        "duration [s] (time to the peak), hold.");
+  def_fields(gust).def("at", &Gust::at, py::arg("t"), "The gust velocity [m/s] at t [s].");
+  py::class_<TurbulenceParams> turbulence(
+      m, "TurbulenceParams", "Turbulence: sigma per axis [m/s], length_scale L [m], airspeed V [m/s] (tau = L / V).");
+  def_fields(turbulence).def_property_readonly("correlation_time", &TurbulenceParams::correlation_time);
   py::class_<Turbulence>(m, "Turbulence",
                          "Ornstein-Uhlenbeck (first-order Dryden) turbulence sampled exactly every dt [s].")
       .def(py::init<const TurbulenceParams&, double, std::uint64_t>(), py::arg("params"), py::arg("dt"),
@@ -261,19 +154,8 @@ void bind_wind(py::module_& m) {
           },
           py::arg("n"), "n samples (the current one first) as an (n, 3) array [m/s].")
       .def("__repr__", &Turbulence::repr);
-  py::class_<WindField>(m, "WindField", "Mean wind [m/s] plus a Gust.")
-      .def(py::init([](ArrayLike mean, const Gust* gust) {
-             WindField f;
-             if (!mean.is_none()) f.mean = to_vec3(mean, "mean");
-             if (gust) f.gust = *gust;
-             f.validate();
-             return f;
-           }),
-           py::kw_only(), py::arg("mean") = py::none(), py::arg("gust") = nullptr)
-      .def_readonly("mean", &WindField::mean)
-      .def_readonly("gust", &WindField::gust)
-      .def("at", &WindField::at, py::arg("t"), "mean + gust(t) [m/s].")
-      .def("__repr__", &WindField::repr);
+  py::class_<WindField> field(m, "WindField", "Mean wind [m/s] plus a Gust.");
+  def_fields(field).def("at", &WindField::at, py::arg("t"), "mean + gust(t) [m/s].");
   m.def(
       "aero_force",
       [](const VehicleParams& p, const State& x, ArrayLike v_wind) {
@@ -284,44 +166,17 @@ void bind_wind(py::module_& m) {
 }
 
 void bind_robust(py::module_& m) {
-  const RobustAdaptation d;
-  py::class_<RobustAdaptation>(
+  py::class_<RobustAdaptation> robust(
       m, "RobustAdaptation",
       "A robust modification of (31): kind 'none', 'dead_zone' (d_0 = dead_zone [m] on |xi_1|),\n"
-      "'sigma' (leakage sigma [1/s]) or 'e_mod' (leakage sigma_e [1/(m s)] x |xi_1|) towards b_0 [N s/m].")
-      .def(py::init([](const std::string& kind, double dead_zone, double sigma, double sigma_e, double b_0) {
-             RobustAdaptation r;
-             r.kind = enum_arg<AdaptationModification>(kind, "kind",
-                                                       {{"none", AdaptationModification::None},
-                                                        {"dead_zone", AdaptationModification::DeadZone},
-                                                        {"sigma", AdaptationModification::Sigma},
-                                                        {"e_mod", AdaptationModification::EMod}});
-             r.dead_zone = dead_zone;
-             r.sigma = sigma;
-             r.sigma_e = sigma_e;
-             r.b_0 = b_0;
-             r.validate();
-             return r;
-           }),
-           py::kw_only(), py::arg("kind") = "none", py::arg("dead_zone") = d.dead_zone, py::arg("sigma") = d.sigma,
-           py::arg("sigma_e") = d.sigma_e, py::arg("b_0") = d.b_0)
-      .def_property_readonly("kind",
-                             [](const RobustAdaptation& r) {
-                               const char* names[] = {"none", "dead_zone", "sigma", "e_mod"};
-                               return std::string(names[static_cast<int>(r.kind)]);
-                             })
-      .def_readonly("dead_zone", &RobustAdaptation::dead_zone)
-      .def_readonly("sigma", &RobustAdaptation::sigma)
-      .def_readonly("sigma_e", &RobustAdaptation::sigma_e)
-      .def_readonly("b_0", &RobustAdaptation::b_0)
-      .def(
-          "b_hat_dot",
-          [](const RobustAdaptation& r, const VcpController& c, double b_hat, double f4, ArrayLike xi) {
-            return r.b_hat_dot(c, b_hat, f4, to_fixed<6, 1>(xi, "xi"));
-          },
-          py::arg("controller"), py::arg("b_hat"), py::arg("f4"), py::arg("xi"),
-          "The modified rate of b_hat [N s/m / s] with the projection of (31).")
-      .def("__repr__", &RobustAdaptation::repr);
+      "'sigma' (leakage sigma [1/s]) or 'e_mod' (leakage sigma_e [1/(m s)] x |xi_1|) towards b_0 [N s/m].");
+  def_fields(robust).def(
+      "b_hat_dot",
+      [](const RobustAdaptation& r, const VcpController& c, double b_hat, double f4, ArrayLike xi) {
+        return r.b_hat_dot(c, b_hat, f4, to_fixed<6, 1>(xi, "xi"));
+      },
+      py::arg("controller"), py::arg("b_hat"), py::arg("f4"), py::arg("xi"),
+      "The modified rate of b_hat [N s/m / s] with the projection of (31).");
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include "bindings.hpp"
 #include "convert.hpp"
+#include "fields_binding.hpp"
 #include "vcpflight/analysis.hpp"
 #include "vcpflight/controller.hpp"
 #include "vcpflight/riccati.hpp"
@@ -63,82 +64,14 @@ void bind_riccati(py::module_& m) {
 }
 
 void bind_gains(py::module_& m) {
-  const Gains d;
-  py::class_<Gains>(m, "Gains",
-                    "Every gain of the VCP controllers (SI units; immutable, use replace()). Defaults: the\n"
-                    "paper's section 7.2 with k_c = 0. Gamma is in kg^2: the paper's 0.3 (mg-m-s) is 0.3e-12.")
-      .def(py::init([](double alpha, ArrayLike Q_c, ArrayLike R_c, double k_c, double k_w, double Gamma, double b_lower,
-                       double b_upper, double k_p, double k_p_factor, int k_p_grid, bool allow_k_p_below_bound) {
-             Gains g;
-             g.alpha = alpha;
-             if (!Q_c.is_none()) g.Q_c = to_fixed<6, 6>(Q_c, "Q_c");
-             if (!R_c.is_none()) g.R_c = to_fixed<3, 3>(R_c, "R_c");
-             g.k_c = k_c;
-             g.k_w = k_w;
-             g.Gamma = Gamma;
-             g.b_lower = b_lower;
-             g.b_upper = b_upper;
-             g.k_p = k_p;
-             g.k_p_factor = k_p_factor;
-             g.k_p_grid = k_p_grid;
-             g.allow_k_p_below_bound = allow_k_p_below_bound;
-             g.validate();
-             return g;
-           }),
-           py::kw_only(), py::arg("alpha") = d.alpha, py::arg("Q_c") = py::none(), py::arg("R_c") = py::none(),
-           py::arg("k_c") = d.k_c, py::arg("k_w") = d.k_w, py::arg("Gamma") = d.Gamma, py::arg("b_lower") = d.b_lower,
-           py::arg("b_upper") = d.b_upper, py::arg("k_p") = d.k_p, py::arg("k_p_factor") = d.k_p_factor,
-           py::arg("k_p_grid") = d.k_p_grid, py::arg("allow_k_p_below_bound") = d.allow_k_p_below_bound,
-           "alpha [-] > 0; Q_c (6x6), R_c (3x3) symmetric positive definite (None: the paper's);\n"
-           "k_c [1/s] >= 0; k_w [N m s] >= 0; Gamma [kg^2] > 0; I_b = [b_lower, b_upper] [N s/m];\n"
-           "k_p > 0, or 0 for k_p_factor x the Lemma 2 bound maximised over I_b on k_p_grid points.")
+  py::class_<Gains> gains(m, "Gains",
+                          "Every gain of the VCP controllers (SI units; immutable, use replace()). Defaults: the\n"
+                          "paper's section 7.2 with k_c = 0. Gamma is in kg^2: the paper's 0.3 (mg-m-s) is 0.3e-12.");
+  def_fields(gains)
       .def_static("paper", &Gains::paper, py::arg("k_c") = 0.0, "The paper's gains (section 7.2) with this k_c.")
-      .def_readonly("alpha", &Gains::alpha)
-      .def_readonly("Q_c", &Gains::Q_c)
-      .def_readonly("R_c", &Gains::R_c)
-      .def_readonly("k_c", &Gains::k_c)
-      .def_readonly("k_w", &Gains::k_w)
-      .def_readonly("Gamma", &Gains::Gamma)
-      .def_readonly("b_lower", &Gains::b_lower)
-      .def_readonly("b_upper", &Gains::b_upper)
-      .def_readonly("k_p", &Gains::k_p)
-      .def_readonly("k_p_factor", &Gains::k_p_factor)
-      .def_readonly("k_p_grid", &Gains::k_p_grid)
-      .def_readonly("allow_k_p_below_bound", &Gains::allow_k_p_below_bound)
       .def_property_readonly(
           "I_b", [](const Gains& g) { return py::make_tuple(g.b_lower, g.b_upper); }, "(b_lower, b_upper) [N s/m]")
-      .def(
-          "replace",
-          [](py::object self, const py::kwargs& kw) {
-            return replace_fields(self, kw,
-                                  {"alpha", "Q_c", "R_c", "k_c", "k_w", "Gamma", "b_lower", "b_upper", "k_p",
-                                   "k_p_factor", "k_p_grid", "allow_k_p_below_bound"});
-          },
-          "A copy with the given fields changed (validated).")
-      .def("validate", &Gains::validate)
-      .def("__repr__", &Gains::repr)
-      .def(py::pickle(
-          [](const Gains& g) {
-            return py::make_tuple(g.alpha, g.Q_c, g.R_c, g.k_c, g.k_w, g.Gamma, g.b_lower, g.b_upper, g.k_p,
-                                  g.k_p_factor, g.k_p_grid, g.allow_k_p_below_bound);
-          },
-          [](const py::tuple& t) {
-            Gains g;
-            g.alpha = t[0].cast<double>();
-            g.Q_c = t[1].cast<Mat6>();
-            g.R_c = t[2].cast<Mat3>();
-            g.k_c = t[3].cast<double>();
-            g.k_w = t[4].cast<double>();
-            g.Gamma = t[5].cast<double>();
-            g.b_lower = t[6].cast<double>();
-            g.b_upper = t[7].cast<double>();
-            g.k_p = t[8].cast<double>();
-            g.k_p_factor = t[9].cast<double>();
-            g.k_p_grid = t[10].cast<int>();
-            g.allow_k_p_below_bound = t[11].cast<bool>();
-            g.validate();
-            return g;
-          }));
+      .def("validate", &Gains::validate);
 }
 
 void bind_controller(py::module_& m) {
@@ -223,72 +156,62 @@ void bind_controller(py::module_& m) {
       .def("__repr__", &VcpController::repr);
 }
 
-void bind_analysis(py::module_& m) {
-  m.def(
-      "lyapunov_P_v", [](ArrayLike P, double k_p) { return lyapunov_P_v(to_fixed<6, 6>(P, "P"), k_p); }, py::arg("P"),
-      py::arg("k_p"), "Eq. (24): blkdiag(I/2, k_p P).");
-  m.def(
-      "lyapunov_P_f",
-      [](const VehicleParams& p, double alpha, ArrayLike K, ArrayLike Q_c, double k_p, double b_w) {
-        return lyapunov_P_f(p, alpha, to_fixed<3, 6>(K, "K"), to_fixed<6, 6>(Q_c, "Q_c"), k_p, b_w);
-      },
-      py::arg("params"), py::arg("alpha"), py::arg("K"), py::arg("Q_c"), py::arg("k_p"), py::arg("b_w"),
-      "Eq. (26): P_f (9 x 9) for the drag coefficient b_w.");
-  m.def(
-      "lemma2_S",
-      [](const VehicleParams& p, double alpha, ArrayLike K, double b_w) {
-        return lemma2_S(p, alpha, to_fixed<3, 6>(K, "K"), b_w);
-      },
-      py::arg("params"), py::arg("alpha"), py::arg("K"), py::arg("b_w"), "Eq. (27): S (6 x 6).");
-  m.def(
-      "lemma2_bound",
-      [](const VehicleParams& p, double alpha, ArrayLike K, ArrayLike Q_c, double b_w) {
-        return lemma2_bound(p, alpha, to_fixed<3, 6>(K, "K"), to_fixed<6, 6>(Q_c, "Q_c"), b_w);
-      },
-      py::arg("params"), py::arg("alpha"), py::arg("K"), py::arg("Q_c"), py::arg("b_w"),
-      "Lemma 2: lambda_M(S) / lambda_m(Q_c).");
-  m.def(
-      "lemma2_bound_max",
-      [](const VehicleParams& p, double alpha, ArrayLike K, ArrayLike Q_c, double lo, double hi, int n) {
-        return lemma2_bound_max(p, alpha, to_fixed<3, 6>(K, "K"), to_fixed<6, 6>(Q_c, "Q_c"), lo, hi, n);
-      },
-      py::arg("params"), py::arg("alpha"), py::arg("K"), py::arg("Q_c"), py::arg("b_lower"), py::arg("b_upper"),
-      py::arg("n_grid") = 1001, "Theorem 8: the Lemma 2 bound maximised over n_grid points of [b_lower, b_upper].");
-  m.def(
+void bind_analysis(py::module_& a) {
+  // the unpacked forms (P, k_p; params, alpha, K, Q_c, b_w) stay in C++, where the controller's
+  // construction needs them; in Python every one of these takes the controller
+  const auto b_w_arg = py::arg("b_w") = py::none();
+  a.def(
+      "lyapunov_P_v", [](const VcpController& c) { return lyapunov_P_v(c); }, py::arg("controller"),
+      "Eq. (24): blkdiag(I/2, k_p P) with the controller's P and k_p.");
+  a.def(
+      "lyapunov_P_f", [](const VcpController& c, std::optional<double> b_w) { return lyapunov_P_f(c, b_w); },
+      py::arg("controller"), b_w_arg,
+      "Eq. (26): P_f (9 x 9) for the controller (model, alpha, K, Q_c, k_p) and the drag coefficient b_w\n"
+      "[N s/m] (default: the model's).");
+  a.def(
+      "lemma2_S", [](const VcpController& c, std::optional<double> b_w) { return lemma2_S(c, b_w); },
+      py::arg("controller"), b_w_arg, "Eq. (27): S (6 x 6) for the controller's K and b_w (default: the model's).");
+  a.def(
+      "lemma2_bound", [](const VcpController& c, std::optional<double> b_w) { return lemma2_bound(c, b_w); },
+      py::arg("controller"), b_w_arg, "Lemma 2: lambda_M(S(b_w)) / lambda_m(Q_c) (b_w default: the model's).");
+  a.def(
+      "lemma2_bound_max", [](const VcpController& c) { return lemma2_bound_max(c); }, py::arg("controller"),
+      "Theorem 8: the Lemma 2 bound maximised over k_p_grid points of the gains' I_b (= controller.k_p_bound).");
+  a.def(
       "lemma2_exact_threshold",
-      [](const VehicleParams& p, double alpha, ArrayLike K, ArrayLike Q_c, double b_w) {
-        return lemma2_exact_threshold(p, alpha, to_fixed<3, 6>(K, "K"), to_fixed<6, 6>(Q_c, "Q_c"), b_w);
-      },
-      py::arg("params"), py::arg("alpha"), py::arg("K"), py::arg("Q_c"), py::arg("b_w"),
-      "lambda_M(Q_c^-1/2 S Q_c^-1/2): P_f > 0 iff k_p exceeds it (<= the Lemma 2 bound).");
-  m.def(
+      [](const VcpController& c, std::optional<double> b_w) { return lemma2_exact_threshold(c, b_w); },
+      py::arg("controller"), b_w_arg,
+      "lambda_M(Q_c^-1/2 S(b_w) Q_c^-1/2): P_f > 0 iff k_p exceeds it (<= the Lemma 2 bound).");
+  a.def(
       "lyapunov_nu",
       [](const VcpController& c, const State& x, const Reference* ref) { return lyapunov_nu(c, x, ref_or_zero(ref)); },
       py::arg("controller"), py::arg("x"), py::arg("ref") = nullptr, "nu = (R (e3 x omega), xi) of (24).");
-  m.def(
+  a.def(
       "lyapunov_V",
       [](const VcpController& c, const State& x, const Reference* ref) { return lyapunov_V(c, x, ref_or_zero(ref)); },
       py::arg("controller"), py::arg("x"), py::arg("ref") = nullptr, "Eq. (23): V(x).");
-  m.def(
+  a.def(
       "lyapunov_V_dot",
       [](const VcpController& c, const State& x, const StateDerivative& xdot, const Reference* ref) {
         return lyapunov_V_dot(c, x, xdot, ref_or_zero(ref));
       },
       py::arg("controller"), py::arg("x"), py::arg("xdot"), py::arg("ref") = nullptr,
       "dV/dt along the state derivative xdot (chain rule on (23)).");
-  m.def(
+  a.def(
       "zero_dynamics_h",
-      [](const VehicleParams& p, double alpha, double k_w, ArrayLike R, ArrayLike omega, double b_w) {
-        return zero_dynamics_h(p, alpha, k_w, to_mat3(R, "R"), to_vec3(omega, "omega"), b_w);
+      [](const VcpController& c, ArrayLike R, ArrayLike omega, std::optional<double> b_w) {
+        return zero_dynamics_h(c, to_mat3(R, "R"), to_vec3(omega, "omega"), b_w);
       },
-      py::arg("params"), py::arg("alpha"), py::arg("k_w"), py::arg("R"), py::arg("omega"), py::arg("b_w"),
-      "Eq. (19), corrected (docs/errata.md, E1-E2): h(R, omega).");
-  m.def(
+      py::arg("controller"), py::arg("R"), py::arg("omega"), b_w_arg,
+      "Eq. (19), corrected (docs/errata.md, E1-E2): h(R, omega) for the controller's model, alpha, k_w\n"
+      "and b_w (default: the model's).");
+  a.def(
       "zero_dynamics_g1",
-      [](const VehicleParams& p, double alpha, ArrayLike K, ArrayLike R, double b_w) {
-        return zero_dynamics_g1(p, alpha, to_fixed<3, 6>(K, "K"), to_mat3(R, "R"), b_w);
+      [](const VcpController& c, ArrayLike R, std::optional<double> b_w) {
+        return zero_dynamics_g1(c, to_mat3(R, "R"), b_w);
       },
-      py::arg("params"), py::arg("alpha"), py::arg("K"), py::arg("R"), py::arg("b_w"), "Eq. (20): g1(R) (3 x 6).");
+      py::arg("controller"), py::arg("R"), b_w_arg,
+      "Eq. (20): g1(R) (3 x 6) for the controller's model, alpha, K and b_w (default: the model's).");
 }
 
 }  // namespace
@@ -297,7 +220,8 @@ void bind_control(py::module_& m) {
   bind_riccati(m);
   bind_gains(m);
   bind_controller(m);
-  bind_analysis(m);
+  py::module_ a = analysis_submodule(m);
+  bind_analysis(a);
 }
 
 }  // namespace vcpflight::bindings

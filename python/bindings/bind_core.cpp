@@ -4,6 +4,7 @@
 
 #include "bindings.hpp"
 #include "convert.hpp"
+#include "fields_binding.hpp"
 #include "vcpflight/dynamics.hpp"
 #include "vcpflight/params.hpp"
 #include "vcpflight/so3.hpp"
@@ -93,71 +94,17 @@ void bind_so3(py::module_& m) {
 }
 
 void bind_params(py::module_& m) {
-  const VehicleParams d;
-  py::class_<VehicleParams>(m, "VehicleParams",
-                            "Physical parameters of the vehicle, SI units (immutable; use replace()).\n\n"
-                            "Defaults: the Harvard RoboBee of the paper's section 7.2, from the authors' code\n"
-                            "(pathyun/robobee) converted to SI, b_w from Fuller et al. (2014).")
-      .def(py::init([](double m_, double I_xx, double I_yy, double I_zz, double l, double b_w, double g,
-                       ArrayLike torque_bias) {
-             VehicleParams p;
-             if (!torque_bias.is_none()) p.torque_bias = to_vec3(torque_bias, "torque_bias");
-             p.m = m_;
-             p.I_xx = I_xx;
-             p.I_yy = I_yy;
-             p.I_zz = I_zz;
-             p.l = l;
-             p.b_w = b_w;
-             p.g = g;
-             p.validate();
-             return p;
-           }),
-           py::kw_only(), py::arg("m") = d.m, py::arg("I_xx") = d.I_xx, py::arg("I_yy") = d.I_yy,
-           py::arg("I_zz") = d.I_zz, py::arg("l") = d.l, py::arg("b_w") = d.b_w, py::arg("g") = d.g,
-           py::arg("torque_bias") = py::none(),
-           "m [kg], I_xx, I_yy, I_zz [kg m^2], l [m] (r_w = l e3), b_w [N s/m], g [m/s^2]; all finite and > 0;\n"
-           "torque_bias (3,) [N m]: a constant body torque added to the input in (6) (default 0; the\n"
-           "manufacturing offsets the adaptive cascade estimates; a controller's model ignores it).")
-      .def_readonly("m", &VehicleParams::m, "mass [kg]")
-      .def_readonly("I_xx", &VehicleParams::I_xx, "moment of inertia about body x [kg m^2]")
-      .def_readonly("I_yy", &VehicleParams::I_yy, "moment of inertia about body y [kg m^2]")
-      .def_readonly("I_zz", &VehicleParams::I_zz, "moment of inertia about body z [kg m^2]")
-      .def_readonly("l", &VehicleParams::l, "CoM to the wings' centre of pressure [m]")
-      .def_readonly("b_w", &VehicleParams::b_w, "stroke-averaged drag coefficient [N s/m]")
-      .def_readonly("g", &VehicleParams::g, "gravitational acceleration [m/s^2]")
-      .def_property_readonly(
-          "torque_bias", [](const VehicleParams& p) { return p.torque_bias; },
-          "constant body torque offset of the plant [N m] (3,)")
+  py::class_<VehicleParams> params(m, "VehicleParams",
+                                   "Physical parameters of the vehicle, SI units (immutable; use replace()).\n\n"
+                                   "Defaults: the Harvard RoboBee of the paper's section 7.2, from the authors' code\n"
+                                   "(pathyun/robobee) converted to SI, b_w from Fuller et al. (2014).");
+  def_fields(params)
       .def_property_readonly("inertia", &VehicleParams::inertia, "diag(I_xx, I_yy, I_zz) [kg m^2]")
       .def_property_readonly("r_w", &VehicleParams::r_w, "l e3 [m]")
       .def_static("robobee", &VehicleParams::robobee, "The RoboBee of the paper (the defaults).")
       .def_static("fuller2014", &VehicleParams::fuller2014,
                   "Fuller et al. (2014): m = 111 mg, I = diag(1.5, 1.5, 0.5)e-9 kg m^2, l = 7 mm.")
-      .def("validate", &VehicleParams::validate, "Raise ValueError unless every field is finite and > 0.")
-      .def(
-          "replace",
-          [](py::object self, const py::kwargs& kw) {
-            return replace_fields(self, kw, {"m", "I_xx", "I_yy", "I_zz", "l", "b_w", "g", "torque_bias"});
-          },
-          "A copy with the given fields changed (validated).")
-      .def("__repr__", &VehicleParams::repr)
-      .def(py::pickle(
-          [](const VehicleParams& p) {
-            return py::make_tuple(p.m, p.I_xx, p.I_yy, p.I_zz, p.l, p.b_w, p.g, p.torque_bias);
-          },
-          [](const py::tuple& t) {
-            VehicleParams p;
-            p.m = t[0].cast<double>();
-            p.I_xx = t[1].cast<double>();
-            p.I_yy = t[2].cast<double>();
-            p.I_zz = t[3].cast<double>();
-            p.l = t[4].cast<double>();
-            p.b_w = t[5].cast<double>();
-            p.g = t[6].cast<double>();
-            if (t.size() > 7) p.torque_bias = to_vec3(t[7], "torque_bias");
-            p.validate();
-            return p;
-          }));
+      .def("validate", &VehicleParams::validate, "Raise ValueError unless every field is finite and > 0.");
 }
 
 void bind_dynamics(py::module_& m) {

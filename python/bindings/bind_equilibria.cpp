@@ -21,36 +21,21 @@ namespace vcpflight::bindings {
 namespace {
 Vec3 phi0_or_zero(py::handle phi0) { return phi0.is_none() ? Vec3::Zero() : to_vec3(phi0, "phi0"); }
 
-// An enum is also accepted by its name, as the string options are: E("upright") and a str
-// wherever an E is taken (an unknown name is a ValueError naming the choices).
-template <class E>
-void accept_names(py::enum_<E>& e, const char* type, std::initializer_list<std::pair<const char*, E>> choices) {
-  std::vector<std::pair<std::string, E>> names(choices.begin(), choices.end());
-  e.def(py::init([type, names](const std::string& value) {
-          std::string allowed;
-          for (const auto& [text, v] : names) {
-            if (value == text) return v;
-            allowed += (allowed.empty() ? "'" : ", '") + text + "'";
-          }
-          throw InvalidArgument(std::string(type) + " must be one of " + allowed + ", got '" + value + "'");
-        }),
-        py::arg("name"));
-  py::implicitly_convertible<py::str, E>();
-}
 }  // namespace
 
-void bind_equilibria(py::module_& m) {
-  py::enum_<EquilibriumSet> sets(m, "EquilibriumSet", "The equilibrium sets of section 5.2 (or their names).");
-  sets.value("upright", EquilibriumSet::upright, "M_up (21): e3^T R^T e3 = 1")
-      .value("inverted", EquilibriumSet::inverted, "M_inv (22): e3^T R^T e3 = -1");
-  accept_names(sets, "EquilibriumSet", {{"upright", EquilibriumSet::upright}, {"inverted", EquilibriumSet::inverted}});
-  py::enum_<TangentCoordinates> coordinates(
-      m, "TangentCoordinates", "Perturbation coordinates, R = R_e exp(hat(delta_theta)) in both (or their names).");
-  coordinates.value("vcp", TangentCoordinates::vcp, "(eta1, eta2, delta_theta, omega) - x_e: the coordinates (9)")
-      .value("original", TangentCoordinates::original, "(r, delta_theta, v, omega) - x_e: those of (1)-(4)");
-  accept_names(coordinates, "TangentCoordinates",
-               {{"vcp", TangentCoordinates::vcp}, {"original", TangentCoordinates::original}});
+py::module_ analysis_submodule(py::module_& m) {
+  if (py::hasattr(m, "analysis")) return m.attr("analysis").cast<py::module_>();
+  py::module_ a = m.def_submodule(
+      "analysis",
+      "The stability analysis of sections 5.2-5.3 (analysis.hpp): V (23)-(27), Lemma 2, the zero\n"
+      "dynamics (19)-(20), the equilibrium sets (21)-(22) and the distance (8), the linearisations (29).\n"
+      "Re-exported, with its rule, by vcpflight.analysis.");
+  py::module_::import("sys").attr("modules")[a.attr("__name__")] = a;
+  return a;
+}
 
+void bind_equilibria(py::module_& core) {
+  py::module_ m = analysis_submodule(core);
   py::class_<SetDistance>(m, "SetDistance", "Eq. (8): the distance to a set and the nearest point of it.")
       .def_readonly("distance", &SetDistance::distance, "||x||_M of Eq. (8)")
       .def_readonly("nearest", &SetDistance::nearest, "the point y of the set with d(x, y) = distance")
@@ -86,6 +71,20 @@ void bind_equilibria(py::module_& m) {
       py::arg("params"), py::arg("alpha"), py::arg("set"), py::arg("x"), py::arg("phi0") = py::none(),
       "Eq. (8): inf over the set (21) or (22) of d(x, y), in closed form (minimising yaw\n"
       "psi* = atan2(N21 - N12, N11 + N22), N = R S), with the nearest point.");
+  m.def(
+      "equilibrium_point",
+      [](const VcpController& c, EquilibriumSet set, double psi, ArrayLike phi0) {
+        return equilibrium_point(c, set, psi, phi0_or_zero(phi0));
+      },
+      py::arg("controller"), py::arg("set"), py::arg("psi") = 0.0, py::arg("phi0") = py::none(),
+      "The same for the controller's model and alpha.");
+  m.def(
+      "equilibrium_set_distance",
+      [](const VcpController& c, EquilibriumSet set, const State& x, ArrayLike phi0) {
+        return equilibrium_set_distance(c, set, x, phi0_or_zero(phi0));
+      },
+      py::arg("controller"), py::arg("set"), py::arg("x"), py::arg("phi0") = py::none(),
+      "The same for the controller's model and alpha.");
   m.def("closed_loop_linearisation", &closed_loop_linearisation, py::arg("controller"), py::arg("x_e"), py::kw_only(),
         py::arg("b_w") = py::none(), py::arg("b_hat") = py::none(), py::arg("coordinates") = TangentCoordinates::vcp,
         py::arg("step") = kLinearisationStep,
@@ -96,10 +95,24 @@ void bind_equilibria(py::module_& m) {
         py::arg("x_e"), py::kw_only(), py::arg("b_w") = py::none(), py::arg("b_hat") = py::none(),
         py::arg("coordinates") = TangentCoordinates::vcp,
         "The Jacobian of closed_loop_linearisation in closed form (from (12)-(14) under (33)).");
-  m.def("linearisation_eq29", &linearisation_eq29, py::arg("params"), py::arg("alpha"), py::arg("k_w"), py::arg("set"),
-        py::arg("b_w"),
+  m.def("linearisation_eq29",
+        py::overload_cast<const VehicleParams&, double, double, EquilibriumSet, double>(&linearisation_eq29),
+        py::arg("params"), py::arg("alpha"), py::arg("k_w"), py::arg("set"), py::arg("b_w"),
         "Eq. (29), corrected: the 6 x 6 (x, x_dot) attitude linearisation at M_inv (or M_up), damping\n"
         "b_w alpha / (m gamma), x_ddot_3 = -(k_w / I_zz) x_dot_3; eigenvalues in closed form.");
+  m.def(
+      "linearisation_eq29",
+      [](const VcpController& c, EquilibriumSet set, std::optional<double> b_w) {
+        return linearisation_eq29(c, set, b_w);
+      },
+      py::arg("controller"), py::arg("set"), py::arg("b_w") = py::none(),
+      "The same for the controller's model, alpha and k_w; b_w [N s/m] defaults to the model's.");
+  m.def(
+      "inverted_escape_rate",
+      [](const VcpController& c, std::optional<double> b_w) { return inverted_escape_rate(c, b_w); },
+      py::arg("controller"), py::arg("b_w") = py::none(),
+      "The escape rate from M_inv [1/s]: the positive eigenvalue of linearisation_eq29 at M_inv, the root of\n"
+      "lambda^2 + (b_w alpha / (m gamma)) lambda - g / (l gamma) = 0 (b_w default: the model's).");
 }
 
 }  // namespace vcpflight::bindings

@@ -9,18 +9,13 @@
 
 #include "bindings.hpp"
 #include "convert.hpp"
+#include "enums.hpp"
 #include "vcpflight/flapping.hpp"
 #include "vcpflight/validation.hpp"
 
 namespace vcpflight::bindings {
 
 namespace {
-
-ControllerKind flapping_kind(const std::string& kind) {
-  if (kind == "pfl") return ControllerKind::Pfl;
-  if (kind == "adaptive") return ControllerKind::Adaptive;
-  throw InvalidArgument("kind must be one of 'pfl', 'adaptive', got '" + kind + "'");
-}
 
 ReferenceTrajectory flapping_reference(py::handle obj) {
   if (obj.is_none()) return SetPoint();
@@ -247,17 +242,12 @@ void bind_flapping(py::module_& m) {
 
   const FlappingOptions o0;
   py::class_<FlappingOptions>(m, "FlappingOptions", "Options of a closed-loop flapping run (SI units).")
-      .def(py::init([](double t_final, const std::string& sampling, bool start_on_stroke, int strokes_per_update,
+      .def(py::init([](double t_final, EnumArg<StateSampling> sampling, bool start_on_stroke, int strokes_per_update,
                        int outputs_per_stroke, double rtol, double atol, long max_steps, double divergence_limit) {
              FlappingOptions o;
              o.t_final = t_final;
              o.start_on_stroke = start_on_stroke;
-             if (sampling == "instant")
-               o.sampling = StateSampling::Instant;
-             else if (sampling == "stroke_mean")
-               o.sampling = StateSampling::StrokeMean;
-             else
-               throw InvalidArgument("sampling must be one of 'stroke_mean', 'instant', got '" + sampling + "'");
+             o.sampling = enum_arg<StateSampling>(sampling, "sampling");
              o.strokes_per_update = strokes_per_update;
              o.outputs_per_stroke = outputs_per_stroke;
              o.rtol = rtol;
@@ -267,14 +257,13 @@ void bind_flapping(py::module_& m) {
              o.validate();
              return o;
            }),
-           py::arg("t_final") = o0.t_final, py::arg("sampling") = "stroke_mean", py::arg("start_on_stroke") = true,
-           py::arg("strokes_per_update") = o0.strokes_per_update, py::arg("outputs_per_stroke") = o0.outputs_per_stroke,
-           py::arg("rtol") = o0.rtol, py::arg("atol") = o0.atol, py::arg("max_steps") = o0.max_steps,
-           py::arg("divergence_limit") = o0.divergence_limit)
+           py::arg("t_final") = o0.t_final,
+           py::arg_v("sampling", StateSampling::StrokeMean, "StateSampling.stroke_mean"),
+           py::arg("start_on_stroke") = true, py::arg("strokes_per_update") = o0.strokes_per_update,
+           py::arg("outputs_per_stroke") = o0.outputs_per_stroke, py::arg("rtol") = o0.rtol, py::arg("atol") = o0.atol,
+           py::arg("max_steps") = o0.max_steps, py::arg("divergence_limit") = o0.divergence_limit)
       .def_readonly("t_final", &FlappingOptions::t_final)
-      .def_property_readonly(
-          "sampling",
-          [](const FlappingOptions& o) { return o.sampling == StateSampling::Instant ? "instant" : "stroke_mean"; })
+      .def_readonly("sampling", &FlappingOptions::sampling)
       .def_readonly("start_on_stroke", &FlappingOptions::start_on_stroke)
       .def_readonly("strokes_per_update", &FlappingOptions::strokes_per_update)
       .def_readonly("outputs_per_stroke", &FlappingOptions::outputs_per_stroke)
@@ -318,12 +307,13 @@ void bind_flapping(py::module_& m) {
       "Closed loop of the per-stroke plant and a VCP controller sampled once per stroke (or every n\n"
       "strokes), its u mapped to the drive by a DriveMap and held; CVODE (Adams).")
       .def(py::init([](const FlappingParams& plant, const DriveMap& map, const VcpController& controller,
-                       const std::string& kind, FlappingReferenceLike reference, const FlappingOptions* options) {
-             return FlappingSimulator(plant, map, controller, flapping_kind(kind), flapping_reference(reference),
+                       EnumArg<ControllerKind> kind, FlappingReferenceLike reference, const FlappingOptions* options) {
+             return FlappingSimulator(plant, map, controller, vcp_kind(kind, "kind"), flapping_reference(reference),
                                       options ? *options : FlappingOptions());
            }),
-           py::arg("plant"), py::arg("map"), py::arg("controller"), py::arg("kind") = "pfl",
-           py::arg("reference") = py::none(), py::arg("options") = nullptr)
+           py::arg("plant"), py::arg("map"), py::arg("controller"),
+           py::arg_v("kind", ControllerKind::Pfl, "ControllerKind.pfl"), py::arg("reference") = py::none(),
+           py::arg("options") = nullptr)
       .def(
           "run",
           [](const FlappingSimulator& s, const State& x0, std::optional<double> b_hat0) {

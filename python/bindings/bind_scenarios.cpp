@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
+#include "enums.hpp"
 #include "vcpflight/scenarios.hpp"
 #include "vcpflight/validation.hpp"
 
@@ -42,15 +43,8 @@ void bind_scenarios(py::module_& m) {
       .def_readwrite("model", &Scenario::model)
       .def_readwrite("gains", &Scenario::gains)
       .def_property(
-          "kind", [](const Scenario& s) { return std::string(s.kind == ControllerKind::Pfl ? "pfl" : "adaptive"); },
-          [](Scenario& s, const std::string& kind) {
-            if (kind == "pfl")
-              s.kind = ControllerKind::Pfl;
-            else if (kind == "adaptive")
-              s.kind = ControllerKind::Adaptive;
-            else
-              throw InvalidArgument("scenario.kind must be one of 'pfl', 'adaptive', got '" + kind + "'");
-          })
+          "kind", [](const Scenario& s) { return s.kind; },
+          [](Scenario& s, EnumArg<ControllerKind> kind) { s.kind = vcp_kind(kind, "scenario.kind"); })
       .def_readwrite("reference", &Scenario::reference)
       .def_readwrite("options", &Scenario::options)
       .def_readwrite("x0", &Scenario::x0)

@@ -9,6 +9,8 @@
 #include "bind_plugins.hpp"
 #include "bindings.hpp"
 #include "convert.hpp"
+#include "enums.hpp"
+#include "fields_binding.hpp"
 #include "vcpflight/scenarios.hpp"
 #include "vcpflight/simulator.hpp"
 #include "vcpflight/trajectory.hpp"
@@ -17,21 +19,6 @@
 namespace vcpflight::bindings {
 
 namespace {
-
-template <class E>
-E parse_enum(const std::string& value, const char* name, std::initializer_list<std::pair<const char*, E>> choices) {
-  std::string allowed;
-  for (const auto& [text, e] : choices) {
-    if (value == text) return e;
-    allowed += (allowed.empty() ? "'" : ", '") + std::string(text) + "'";
-  }
-  throw InvalidArgument(std::string(name) + " must be one of " + allowed + ", got '" + value + "'");
-}
-const char* kind_name(ControllerKind k) {
-  return k == ControllerKind::Pfl ? "pfl" : k == ControllerKind::Adaptive ? "adaptive" : "plugin";
-}
-const char* method_name(Method m) { return m == Method::Adams ? "adams" : "bdf"; }
-const char* mode_name(ControlMode m) { return m == ControlMode::Continuous ? "continuous" : "sampled"; }
 
 // Rows of a vector of fixed-size Eigen objects as an (n, rows[, cols]) float64 array.
 template <class T, class F>
@@ -51,18 +38,6 @@ void copy_row_major(const Eigen::Matrix<double, R, C>& m, double* d) {
     for (int j = 0; j < C; ++j) d[i * C + j] = m(i, j);
 }
 py::array_t<double> vector_of(const std::vector<double>& v) { return py::array_t<double>(v.size(), v.data()); }
-
-std::string options_repr(const SimulationOptions& o) {
-  return "SimulationOptions(t_final=" + format_double(o.t_final) + ", output_dt=" + format_double(o.output_dt) +
-         ", n_output_times=" + std::to_string(o.output_times.size()) + ", method='" + method_name(o.method) +
-         "', rtol=" + format_double(o.rtol) + ", atol=" + format_double(o.atol) +
-         ", atol_b_hat=" + format_double(o.atol_b_hat) + ", max_steps=" + std::to_string(o.max_steps) +
-         ", max_step=" + format_double(o.max_step) + ", mode='" + mode_name(o.mode) +
-         "', sample_rate=" + format_double(o.sample_rate) + ", divergence_limit=" + format_double(o.divergence_limit) +
-         (o.limits.active() ? ", limits=active" : "") + (o.wind.active() ? ", wind=active" : "") +
-         (o.sensing.enabled ? ", sensing=enabled" : "") +
-         (o.adaptation.kind != AdaptationModification::None ? ", adaptation=" + o.adaptation.repr() : "") + ")";
-}
 
 void bind_references(py::module_& m) {
   py::class_<SetPoint>(m, "SetPoint", "phi(t) = phi0, a constant VCP set point [m].")
@@ -187,251 +162,179 @@ py::object reference_object(const ReferenceTrajectory& r) {
 }
 
 void bind_limits(py::module_& m) {
-  const InputLimits d;
-  py::class_<InputLimits>(
+  py::class_<InputLimits> limits(
       m, "InputLimits",
       "Actuator limits applied to the controller's input before the plant (default: none, as\n"
-      "in the paper). InputLimits.authors_code(): T in [0, 40] m/s^2, |tau_1|, |tau_2| <= 2e-6 N m.")
-      .def(py::init([](double thrust_min, double thrust_max, double torque_max, double yaw_torque_max) {
-             InputLimits l;
-             l.thrust_min = thrust_min;
-             l.thrust_max = thrust_max;
-             l.torque_max = torque_max;
-             l.yaw_torque_max = yaw_torque_max;
-             l.validate();
-             return l;
-           }),
-           py::kw_only(), py::arg("thrust_min") = d.thrust_min, py::arg("thrust_max") = d.thrust_max,
-           py::arg("torque_max") = d.torque_max, py::arg("yaw_torque_max") = d.yaw_torque_max,
-           "thrust_min < thrust_max [m/s^2]; torque_max on |tau_1|, |tau_2| [N m] > 0; yaw_torque_max on\n"
-           "|tau_3| [N m] > 0; infinite values mean no limit.")
+      "in the paper). InputLimits.authors_code(): T in [0, 40] m/s^2, |tau_1|, |tau_2| <= 2e-6 N m.");
+  def_fields(limits)
       .def_static("authors_code", &InputLimits::authors_code)
-      .def_readonly("thrust_min", &InputLimits::thrust_min)
-      .def_readonly("thrust_max", &InputLimits::thrust_max)
-      .def_readonly("torque_max", &InputLimits::torque_max)
-      .def_readonly("yaw_torque_max", &InputLimits::yaw_torque_max)
       .def_property_readonly("active", &InputLimits::active)
       .def(
           "apply", [](const InputLimits& l, ArrayLike u) { return Input(l.apply(to_vec4(u, "u"))); }, py::arg("u"),
-          "u clipped to the limits.")
-      .def("__repr__",
-           [](const InputLimits& l) {
-             return "InputLimits(thrust_min=" + format_double(l.thrust_min) +
-                    ", thrust_max=" + format_double(l.thrust_max) + ", torque_max=" + format_double(l.torque_max) +
-                    ", yaw_torque_max=" + format_double(l.yaw_torque_max) + ")";
-           })
-      .def(py::pickle(
-          [](const InputLimits& l) {
-            return py::make_tuple(l.thrust_min, l.thrust_max, l.torque_max, l.yaw_torque_max);
-          },
-          [](const py::tuple& t) {
-            InputLimits l;
-            l.thrust_min = t[0].cast<double>();
-            l.thrust_max = t[1].cast<double>();
-            l.torque_max = t[2].cast<double>();
-            l.yaw_torque_max = t[3].cast<double>();
-            l.validate();
-            return l;
-          }));
+          "u clipped to the limits.");
 }
 
+namespace {
+// A read-only NumPy view of n rows of row-major storage (each row of shape `row`), kept alive by
+// the result object `owner`: no copy per property access.
+py::array result_view(const py::object& owner, const double* data, Eigen::Index n, std::vector<py::ssize_t> row) {
+  std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(n)};
+  shape.insert(shape.end(), row.begin(), row.end());
+  std::vector<py::ssize_t> strides(shape.size(), static_cast<py::ssize_t>(sizeof(double)));
+  for (std::size_t i = shape.size() - 1; i > 0; --i) strides[i - 1] = strides[i] * std::max<py::ssize_t>(shape[i], 1);
+  static const double kEmpty = 0.0;  // a valid pointer for 0 rows (NumPy then owns nothing)
+  py::array a(py::dtype::of<double>(), shape, strides, n > 0 ? data : &kEmpty, owner);
+  py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
+  return a;
+}
+}  // namespace
+
 void bind_simulation(py::module_& m) {
-  const SimulationOptions d;
-  py::class_<SimulationOptions>(m, "SimulationOptions",
-                                "Options of a closed-loop simulation (SI units; immutable, use replace()).")
-      .def(py::init([](double t_final, double output_dt, ArrayLike output_times, const std::string& method, double rtol,
-                       double atol, double atol_b_hat, long max_steps, double max_step, const std::string& mode,
-                       double sample_rate, double divergence_limit, const InputLimits* limits, const WindOptions* wind,
-                       const SensingOptions* sensing, const RobustAdaptation* adaptation) {
-             SimulationOptions o;
-             o.t_final = t_final;
-             o.output_dt = output_dt;
-             if (!output_times.is_none()) o.output_times = to_vector(output_times, "output_times");
-             o.method = parse_enum<Method>(method, "method", {{"adams", Method::Adams}, {"bdf", Method::Bdf}});
-             o.rtol = rtol;
-             o.atol = atol;
-             o.atol_b_hat = atol_b_hat;
-             o.max_steps = max_steps;
-             o.max_step = max_step;
-             o.mode = parse_enum<ControlMode>(
-                 mode, "mode", {{"continuous", ControlMode::Continuous}, {"sampled", ControlMode::Sampled}});
-             o.sample_rate = sample_rate;
-             o.divergence_limit = divergence_limit;
-             if (limits) o.limits = *limits;
-             if (wind) o.wind = *wind;
-             if (sensing) o.sensing = *sensing;
-             if (adaptation) o.adaptation = *adaptation;
-             o.validate();
-             return o;
-           }),
-           py::kw_only(), py::arg("t_final") = d.t_final, py::arg("output_dt") = d.output_dt,
-           py::arg("output_times") = py::none(), py::arg("method") = "adams", py::arg("rtol") = d.rtol,
-           py::arg("atol") = d.atol, py::arg("atol_b_hat") = d.atol_b_hat, py::arg("max_steps") = d.max_steps,
-           py::arg("max_step") = d.max_step, py::arg("mode") = "continuous", py::arg("sample_rate") = d.sample_rate,
-           py::arg("divergence_limit") = d.divergence_limit, py::arg("limits") = nullptr, py::arg("wind") = nullptr,
-           py::arg("sensing") = nullptr, py::arg("adaptation") = nullptr,
-           "t_final [s] > 0; output_dt [s] > 0 (used when output_times is None; at most 1e7 outputs); output_times: "
-           "increasing,\n"
-           "in [0, t_final]; method 'adams' (non-stiff, fixed-point) or 'bdf' (Newton, dense); rtol > 0;\n"
-           "atol > 0 on r [m], q, v [m/s], omega [rad/s]; atol_b_hat > 0 [N s/m]; max_steps > 0 between\n"
-           "outputs; max_step [s] 0 (none) or >= 1e-12; mode 'continuous' or 'sampled' (zero-order hold at\n"
-           "sample_rate [Hz], CVODE re-initialised each sample); divergence_limit on |r|, |v|, |omega|;\n"
-           "limits: InputLimits (None: no actuator limits); wind: WindOptions (None: still air); sensing:\n"
-           "SensingOptions (None: the controller sees the true state; enabled needs mode 'sampled');\n"
-           "adaptation: RobustAdaptation, the modification of (31) (None: the paper's; another kind needs 'sampled').")
-      .def_readonly("t_final", &SimulationOptions::t_final)
-      .def_readonly("output_dt", &SimulationOptions::output_dt)
-      .def_property_readonly("output_times",
-                             [](const SimulationOptions& o) -> py::typing::Optional<py::array_t<double>> {
-                               if (o.output_times.empty()) return py::none();
-                               return vector_of(o.output_times);
-                             })
-      .def_property_readonly("method", [](const SimulationOptions& o) { return method_name(o.method); })
-      .def_readonly("rtol", &SimulationOptions::rtol)
-      .def_readonly("atol", &SimulationOptions::atol)
-      .def_readonly("atol_b_hat", &SimulationOptions::atol_b_hat)
-      .def_readonly("max_steps", &SimulationOptions::max_steps)
-      .def_readonly("max_step", &SimulationOptions::max_step)
-      .def_property_readonly("mode", [](const SimulationOptions& o) { return mode_name(o.mode); })
-      .def_readonly("sample_rate", &SimulationOptions::sample_rate)
-      .def_readonly("divergence_limit", &SimulationOptions::divergence_limit)
-      .def_readonly("limits", &SimulationOptions::limits)
-      .def_readonly("wind", &SimulationOptions::wind)
-      .def_readonly("sensing", &SimulationOptions::sensing)
-      .def_readonly("adaptation", &SimulationOptions::adaptation)
-      .def("resolved_output_times", [](const SimulationOptions& o) { return vector_of(o.resolved_output_times()); })
-      .def(
-          "replace",
-          [](py::object self, const py::kwargs& kw) {
-            return replace_fields(
-                self, kw,
-                {"t_final", "output_dt", "output_times", "method", "rtol", "atol", "atol_b_hat", "max_steps",
-                 "max_step", "mode", "sample_rate", "divergence_limit", "limits", "wind", "sensing", "adaptation"});
-          },
-          "A copy with the given fields changed (validated).")
-      .def("__repr__", &options_repr)
-      .def(py::pickle(
-          [](py::object self) {
-            py::dict kw;
-            for (const char* f :
-                 {"t_final", "output_dt", "output_times", "method", "rtol", "atol", "atol_b_hat", "max_steps",
-                  "max_step", "mode", "sample_rate", "divergence_limit", "limits", "wind", "sensing", "adaptation"})
-              kw[f] = self.attr(f);
-            return kw;
-          },
-          [](const py::dict& kw) {
-            return py::module_::import("vcpflight._core").attr("SimulationOptions")(**kw).cast<SimulationOptions>();
-          }));
+  py::class_<SimulationOptions> options(m, "SimulationOptions",
+                                        "Options of a closed-loop simulation (SI units; immutable, use replace()).");
+  def_fields(options).def(
+      "resolved_output_times", [](const SimulationOptions& o) { return vector_of(o.resolved_output_times()); },
+      "The output times these options ask for (output_times, or 0, output_dt, ..., t_final) [s].");
 
   py::class_<SimulationResult>(
       m, "SimulationResult",
       "A simulated trajectory (one row per output time) and how the run ended.\n"
       "On failure the arrays hold every output reached and, last, the state where CVODE stopped.")
       .def_property_readonly(
-          "t", [](const SimulationResult& r) { return vector_of(r.t); }, "(n,) [s]")
+          "t",
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.t.data(), r.t.rows(), {});
+          },
+          "(n,) [s] (a read-only view)")
       .def_property_readonly(
           "r",
-          [](const SimulationResult& r) {
-            return stack(r.x, {3}, [](const State& x, double* o) { copy_row_major<3, 1>(x.r, o); });
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.r.data(), r.r.rows(), {3});
           },
-          "(n, 3) CoM position [m]")
+          "(n, 3) CoM position [m] (a read-only view)")
       .def_property_readonly(
           "R",
-          [](const SimulationResult& r) {
-            return stack(r.x, {3, 3}, [](const State& x, double* o) { copy_row_major<3, 3>(x.R, o); });
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.R.data(), r.R.rows(), {3, 3});
           },
-          "(n, 3, 3) attitude (exact rotations)")
+          "(n, 3, 3) attitude (exact rotations) (a read-only view)")
       .def_property_readonly(
           "v",
-          [](const SimulationResult& r) {
-            return stack(r.x, {3}, [](const State& x, double* o) { copy_row_major<3, 1>(x.v, o); });
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.v.data(), r.v.rows(), {3});
           },
-          "(n, 3) CoM velocity [m/s]")
+          "(n, 3) CoM velocity [m/s] (a read-only view)")
       .def_property_readonly(
           "omega",
-          [](const SimulationResult& r) {
-            return stack(r.x, {3}, [](const State& x, double* o) { copy_row_major<3, 1>(x.omega, o); });
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.omega.data(), r.omega.rows(), {3});
           },
-          "(n, 3) body angular velocity [rad/s]")
+          "(n, 3) body angular velocity [rad/s] (a read-only view)")
       .def_property_readonly(
-          "b_hat", [](const SimulationResult& r) { return vector_of(r.b_hat); }, "(n,) [N s/m]")
+          "b_hat",
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.b_hat.data(), r.b_hat.rows(), {});
+          },
+          "(n,) [N s/m] (a read-only view)")
       .def_property_readonly(
           "z",
-          [](const SimulationResult& r) {
-            const py::ssize_t m = r.z.empty() ? 1 : r.z.front().size();
-            py::array_t<double> a({static_cast<py::ssize_t>(r.z.size()), m});
-            auto w = a.mutable_unchecked<2>();
-            for (std::size_t i = 0; i < r.z.size(); ++i)
-              for (py::ssize_t j = 0; j < m; ++j) w(static_cast<py::ssize_t>(i), j) = r.z[i](j);
-            return a;
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.z.data(), r.z.rows(), {r.z.cols()});
           },
           "(n, m) the controller's internal state (b_hat alone for a VCP controller; the adaptive cascade's\n"
-          "(d_1, d_2 [N m], a_z [m/s^2]))")
+          "(d_1, d_2 [N m], a_z [m/s^2])) (a read-only view)")
       .def_property_readonly(
           "u",
-          [](const SimulationResult& r) {
-            return stack(r.u, {4}, [](const Input& u, double* o) { copy_row_major<4, 1>(u, o); });
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.u.data(), r.u.rows(), {4});
           },
-          "(n, 4) input (T [m/s^2], tau [N m])")
+          "(n, 4) input (T [m/s^2], tau [N m]) (a read-only view)")
       .def_property_readonly(
           "phi",
-          [](const SimulationResult& r) {
-            return stack(r.ref, {3}, [](const Reference& x, double* o) { copy_row_major<3, 1>(x.phi, o); });
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.phi.data(), r.phi.rows(), {3});
           },
-          "(n, 3) reference [m]")
+          "(n, 3) reference [m] (a read-only view)")
       .def_property_readonly(
           "phi_dot",
-          [](const SimulationResult& r) {
-            return stack(r.ref, {3}, [](const Reference& x, double* o) { copy_row_major<3, 1>(x.phi_dot, o); });
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.phi_dot.data(), r.phi_dot.rows(), {3});
           },
-          "(n, 3) [m/s]")
+          "(n, 3) [m/s] (a read-only view)")
       .def_property_readonly(
           "phi_ddot",
-          [](const SimulationResult& r) {
-            return stack(r.ref, {3}, [](const Reference& x, double* o) { copy_row_major<3, 1>(x.phi_ddot, o); });
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.phi_ddot.data(), r.phi_ddot.rows(), {3});
           },
-          "(n, 3) [m/s^2]")
+          "(n, 3) [m/s^2] (a read-only view)")
       .def_property_readonly(
           "xi",
-          [](const SimulationResult& r) {
-            return stack(r.xi, {6}, [](const Vec6& x, double* o) { copy_row_major<6, 1>(x, o); });
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.xi.data(), r.xi.rows(), {6});
           },
-          "(n, 6) VCP error (eta1 - phi, eta2 - phi_dot)")
+          "(n, 6) VCP error (eta1 - phi, eta2 - phi_dot) (a read-only view)")
       .def_property_readonly(
-          "V", [](const SimulationResult& r) { return vector_of(r.V); }, "(n,) Lyapunov function (23)")
+          "V",
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.V.data(), r.V.rows(), {});
+          },
+          "(n,) Lyapunov function (23) (a read-only view)")
       .def_property_readonly(
           "r_est",
-          [](const SimulationResult& r) {
-            return stack(r.x_est, {3}, [](const State& x, double* o) { copy_row_major<3, 1>(x.r, o); });
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.r_est.data(), r.r_est.rows(), {3});
           },
-          "(n, 3) position the controller used [m] (held value; (0, 3) when sensing is off)")
+          "(n, 3) position the controller used [m] (held value; (0, 3) when sensing is off) (a read-only view)")
       .def_property_readonly(
           "R_est",
-          [](const SimulationResult& r) {
-            return stack(r.x_est, {3, 3}, [](const State& x, double* o) { copy_row_major<3, 3>(x.R, o); });
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.R_est.data(), r.R_est.rows(), {3, 3});
           },
-          "(n, 3, 3) attitude the controller used ((0, 3, 3) when sensing is off)")
+          "(n, 3, 3) attitude the controller used ((0, 3, 3) when sensing is off) (a read-only view)")
       .def_property_readonly(
           "v_est",
-          [](const SimulationResult& r) {
-            return stack(r.x_est, {3}, [](const State& x, double* o) { copy_row_major<3, 1>(x.v, o); });
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.v_est.data(), r.v_est.rows(), {3});
           },
-          "(n, 3) velocity the controller used [m/s] ((0, 3) when sensing is off)")
+          "(n, 3) velocity the controller used [m/s] ((0, 3) when sensing is off) (a read-only view)")
       .def_property_readonly(
           "omega_est",
-          [](const SimulationResult& r) {
-            return stack(r.x_est, {3}, [](const State& x, double* o) { copy_row_major<3, 1>(x.omega, o); });
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.omega_est.data(), r.omega_est.rows(), {3});
           },
-          "(n, 3) body angular velocity the controller used [rad/s] ((0, 3) when sensing is off)")
+          "(n, 3) body angular velocity the controller used [rad/s] ((0, 3) when sensing is off) (a read-only view)")
       .def_property_readonly(
           "wind",
-          [](const SimulationResult& r) {
-            return stack(r.wind, {3}, [](const Vec3& w, double* o) { copy_row_major<3, 1>(w, o); });
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.wind.data(), r.wind.rows(), {3});
           },
-          "(n, 3) wind velocity at the vehicle [m/s], world frame ((0, 3) when options.wind is not active)")
+          "(n, 3) wind velocity at the vehicle [m/s], world frame ((0, 3) when options.wind is not active) (a "
+          "read-only view)")
       .def_property_readonly(
-          "quaternion_norm", [](const SimulationResult& r) { return vector_of(r.quaternion_norm); },
-          "(n,) norm of the integrated quaternion before normalisation")
+          "quaternion_norm",
+          [](py::object self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            return result_view(self, r.quaternion_norm.data(), r.quaternion_norm.rows(), {});
+          },
+          "(n,) norm of the integrated quaternion before normalisation (a read-only view)")
       .def_readonly("success", &SimulationResult::success)
       .def_readonly("message", &SimulationResult::message)
       .def_readonly("flag_name", &SimulationResult::flag_name)
@@ -454,9 +357,9 @@ void bind_simulation(py::module_& m) {
             return s;
           },
           "CVODE's counters and the wall time [s]")
-      .def("__len__", [](const SimulationResult& r) { return r.t.size(); })
+      .def("__len__", [](const SimulationResult& r) { return r.size(); })
       .def("__repr__", [](const SimulationResult& r) {
-        return "SimulationResult(n=" + std::to_string(r.t.size()) + ", t_end=" + format_double(r.t_end) +
+        return "SimulationResult(n=" + std::to_string(r.size()) + ", t_end=" + format_double(r.t_end) +
                ", success=" + (r.success ? "True" : "False") + (r.success ? "" : ", message='" + r.message + "'") +
                ", steps=" + std::to_string(r.stats.steps) + ")";
       });
@@ -464,14 +367,13 @@ void bind_simulation(py::module_& m) {
   py::class_<Simulator>(m, "Simulator",
                         "Closed-loop simulation with SUNDIALS CVODE of the plant (1)-(6) (true parameters) and a VCP\n"
                         "controller following a reference. The attitude is integrated as a unit quaternion.")
-      .def(py::init([](const VehicleParams& plant, const VcpController& controller, const std::string& kind,
+      .def(py::init([](const VehicleParams& plant, const VcpController& controller, EnumArg<ControllerKind> kind,
                        ReferenceLike reference, const SimulationOptions* options) {
-             return Simulator(plant, controller,
-                              parse_enum<ControllerKind>(
-                                  kind, "kind", {{"pfl", ControllerKind::Pfl}, {"adaptive", ControllerKind::Adaptive}}),
-                              to_reference(reference), options ? *options : SimulationOptions());
+             return Simulator(plant, controller, vcp_kind(kind, "kind"), to_reference(reference),
+                              options ? *options : SimulationOptions());
            }),
-           py::arg("plant"), py::arg("controller"), py::arg("kind") = "adaptive", py::arg("reference") = py::none(),
+           py::arg("plant"), py::arg("controller"),
+           py::arg_v("kind", ControllerKind::Adaptive, "ControllerKind.adaptive"), py::arg("reference") = py::none(),
            py::arg("options") = nullptr,
            "plant: the true vehicle; controller: a VcpController (its params are its model of the vehicle);\n"
            "kind: 'adaptive' (Eqs. (30)/(33) with (31)) or 'pfl' (Eq. (15)/(33) with the model's b_w);\n"
@@ -535,7 +437,7 @@ void bind_simulation(py::module_& m) {
           py::arg("y"), "(State, b_hat) of y (R from the normalised quaternion).")
       .def_property_readonly("plant", &Simulator::plant)
       .def_property_readonly("controller", &Simulator::controller)
-      .def_property_readonly("kind", [](const Simulator& s) { return kind_name(s.kind()); })
+      .def_property_readonly("kind", &Simulator::kind)
       .def_property_readonly("controller_name", &Simulator::controller_name,
                              "'pfl', 'adaptive', 'geometric', 'cascade', 'cascade_adaptive' or a Python controller's "
                              "class name")
@@ -545,9 +447,9 @@ void bind_simulation(py::module_& m) {
                              [](const Simulator& s) -> ReferenceLike { return reference_object(s.reference()); })
       .def_property_readonly("options", &Simulator::options)
       .def("__repr__", [](const Simulator& s) {
-        return "Simulator(kind='" + std::string(kind_name(s.kind())) + "'" +
+        return "Simulator(kind='" + std::string(enum_name(s.kind())) + "'" +
                (s.plugin() ? ", controller='" + s.controller_name() + "'" : std::string()) +
-               ", reference=" + repr(s.reference()) + ", options=" + options_repr(s.options()) + ")";
+               ", reference=" + repr(s.reference()) + ", options=" + fields_repr(s.options()) + ")";
       });
 
   py::class_<PaperScenario>(m, "PaperScenario",

@@ -3,6 +3,7 @@
 #include <pybind11/pybind11.h>
 
 namespace vcpflight::bindings {
+void bind_enums(pybind11::module_& m);        // the enums (first: defaults of the value types)
 void bind_core(pybind11::module_& m);         // so3, params, dynamics, VCP coordinates
 void bind_control(pybind11::module_& m);      // Riccati, controllers, analysis
 void bind_sim(pybind11::module_& m);          // references, simulator
@@ -17,4 +18,8 @@ void bind_flapping(pybind11::module_& m);
 void bind_flight_conditions(
     pybind11::module_& m);  // wind and sensing in the simulation loop (after bind_conditions, before bind_sim)
                             // // per-stroke flapping-wing plant, drive map, closed loop
+// The submodule vcpflight._core.analysis (created at the first call, then the same one; registered
+// in sys.modules so that `import vcpflight._core.analysis` and pickling work): the stability analysis
+// of sections 5.2-5.3 (analysis.hpp), bound by bind_control, bind_equilibria and bind_batch.
+pybind11::module_ analysis_submodule(pybind11::module_& m);
 }  // namespace vcpflight::bindings

@@ -77,15 +77,4 @@ Eigen::MatrixXd to_matrix(py::handle obj, const char* name) {
   return out;
 }
 
-py::object replace_fields(py::object self, const py::kwargs& changes, std::initializer_list<const char*> fields) {
-  py::dict args;
-  for (const char* f : fields) args[f] = self.attr(f);
-  for (auto item : changes) {
-    const std::string key = py::str(item.first);
-    if (!args.contains(key)) throw py::type_error("replace() got an unexpected keyword argument '" + key + "'");
-    args[key.c_str()] = item.second;
-  }
-  return self.attr("__class__")(**args);
-}
-
 }  // namespace vcpflight::bindings

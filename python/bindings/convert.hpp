@@ -2,7 +2,6 @@
 // NumPy <-> Eigen argument conversion for the bindings, with error messages that name the
 // argument and the expected shape. Conversion only: no maths lives in the binding layer.
 
-#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -81,10 +80,6 @@ std::vector<Eigen::Vector3d> to_vec3_rows(py::handle obj, const char* name);
 
 /// Any 2-D real array (for the general Riccati solver).
 Eigen::MatrixXd to_matrix(py::handle obj, const char* name);
-
-/// obj.replace(**changes): a new object of obj's class built from obj's `fields` and the
-/// changes (so the constructor validates); TypeError for an unknown field.
-py::object replace_fields(py::object self, const py::kwargs& changes, std::initializer_list<const char*> fields);
 
 }  // namespace vcpflight::bindings
 

@@ -10,6 +10,7 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "vcpflight._core: the C++ core of vcpflight (SI units throughout).";
   m.attr("__version__") = VCPFLIGHT_VERSION_STRING;
   pybind11::register_exception<vcpflight::NoStabilizingSolution>(m, "NoStabilizingSolutionError", PyExc_ValueError);
+  vcpflight::bindings::bind_enums(m);
   vcpflight::bindings::bind_core(m);
   vcpflight::bindings::bind_control(m);
   vcpflight::bindings::bind_conditions(m);

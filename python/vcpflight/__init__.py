@@ -2,8 +2,9 @@
 
 The reference implementation of Hyun, McGill, Wood and Kuindersma, "A new control framework
 for flapping-wing vehicles based on 3D pendulum dynamics" (Automatica). The maths lives in a
-compiled C++17 core (``vcpflight._core``, re-exported here); experiments, gain design, plots
-and the command line are pure Python on top of it.
+compiled C++17 core (``vcpflight._core``, re-exported here); the stability analysis (Lyapunov
+function, Lemma 2, equilibrium sets, linearisations) is the submodule :mod:`vcpflight.analysis`;
+experiments, gain design, plots and the command line are pure Python on top of it.
 
 Units are SI everywhere: kg, m, s, N, N m, rad. In particular the adaptation gain ``Gamma``
 is in kg^2; the paper's ``Gamma = 0.3`` is in the mg-m-s system of the authors' code and is
@@ -19,11 +20,9 @@ from ._core import (
     AdaptiveCascadeGains,
     CascadeController,
     CascadeGains,
-    EquilibriumSet,
     Gains,
     GeometricController,
     GeometricGains,
-    Linearisation,
     LqrResult,
     InputLimits,
     Lissajous,
@@ -36,10 +35,8 @@ from ._core import (
     SimulationOptions,
     SimulationResult,
     Simulator,
-    SetDistance,
     State,
     StateDerivative,
-    TangentCoordinates,
     VcpController,
     VcpState,
     VcpTransform,
@@ -48,26 +45,12 @@ from ._core import (
     attitude_error,
     attitude_error_function,
     axis_angle,
-    closed_loop_linearisation,
-    closed_loop_linearisation_analytic,
     drag_force,
     drag_torque,
-    equilibrium_point,
-    equilibrium_set_distance,
     exp_so3,
     gamma_from_mg_m_s,
     hat,
-    lemma2_bound,
-    lemma2_bound_max,
-    lemma2_exact_threshold,
-    lemma2_S,
-    linearisation_eq29,
     log_so3,
-    lyapunov_nu,
-    lyapunov_P_f,
-    lyapunov_P_v,
-    lyapunov_V,
-    lyapunov_V_dot,
     orthonormality_error,
     outcome_names,
     paper_Q_c,
@@ -77,7 +60,6 @@ from ._core import (
     quat_derivative,
     quat_multiply,
     quat_to_rot,
-    regulation_set_distance,
     rot_to_quat,
     rotation_distance,
     sample_seed,
@@ -89,10 +71,9 @@ from ._core import (
     vcp_B_c,
     vcp_lqr,
     vee,
-    zero_dynamics_g1,
-    zero_dynamics_h,
 )
 
+from . import analysis as analysis  # the stability analysis: vf.analysis.lemma2_bound, ... (its docstring)
 from .plugins import Controller, PflController
 from ._core import (  # the per-stroke flapping-wing plant (flapping.hpp)
     Drive,
@@ -125,11 +106,9 @@ __all__ = [
     "CascadeController",
     "CascadeGains",
     "Controller",
-    "EquilibriumSet",
     "Gains",
     "GeometricController",
     "GeometricGains",
-    "Linearisation",
     "LqrResult",
     "InputLimits",
     "Lissajous",
@@ -144,10 +123,8 @@ __all__ = [
     "SimulationResult",
     "Simulator",
     "Trajectory",
-    "SetDistance",
     "State",
     "StateDerivative",
-    "TangentCoordinates",
     "VcpController",
     "VcpState",
     "VcpTransform",
@@ -156,26 +133,12 @@ __all__ = [
     "attitude_error",
     "attitude_error_function",
     "axis_angle",
-    "closed_loop_linearisation",
-    "closed_loop_linearisation_analytic",
     "drag_force",
     "drag_torque",
-    "equilibrium_point",
-    "equilibrium_set_distance",
     "exp_so3",
     "gamma_from_mg_m_s",
     "hat",
-    "lemma2_S",
-    "lemma2_bound",
-    "lemma2_bound_max",
-    "lemma2_exact_threshold",
-    "linearisation_eq29",
     "log_so3",
-    "lyapunov_P_f",
-    "lyapunov_P_v",
-    "lyapunov_V",
-    "lyapunov_V_dot",
-    "lyapunov_nu",
     "orthonormality_error",
     "outcome_names",
     "paper_Q_c",
@@ -185,7 +148,6 @@ __all__ = [
     "quat_derivative",
     "quat_multiply",
     "quat_to_rot",
-    "regulation_set_distance",
     "rot_to_quat",
     "rotation_distance",
     "sample_seed",
@@ -197,8 +159,6 @@ __all__ = [
     "vcp_B_c",
     "vcp_lqr",
     "vee",
-    "zero_dynamics_g1",
-    "zero_dynamics_h",
     "Drive",
     "DriveLimits",
     "DriveMap",
@@ -281,4 +241,28 @@ __all__ += [
     "solve_box_halfspace_qp",
     "feasible_lissajous_amplitude",
     "feasible_lissajous_period",
+]
+
+# The enums (each argument also takes the name: method="adams"; an enum equals its name) and the
+# regulation study as values (BatchRunner(study=RegulationStudy(...))).
+from ._core import (  # noqa: E402
+    AdaptationModification,
+    ControllerKind,
+    ControlMode,
+    GustShape,
+    Method,
+    OutcomeCriteria,
+    RegulationStudy,
+    StateSampling,
+)
+
+__all__ += [
+    "AdaptationModification",
+    "ControllerKind",
+    "ControlMode",
+    "GustShape",
+    "Method",
+    "OutcomeCriteria",
+    "RegulationStudy",
+    "StateSampling",
 ]

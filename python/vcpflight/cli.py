@@ -454,7 +454,7 @@ def _add_basin_parser(sub: argparse._SubParsersAction) -> None:
     g.add_argument(
         "--atol", type=_positive_float, default=d.atol, help="CVODE absolute tolerance (SI state units)"
     )
-    g.add_argument("--method", choices=["adams", "bdf"], default=d.method, help="CVODE method")
+    g.add_argument("--method", choices=["adams", "bdf", "erk"], default=d.method, help="integrator")
     g.add_argument(
         "--max-steps", type=_int_at_least(1), default=d.max_steps, help="CVODE steps allowed between outputs"
     )
@@ -914,7 +914,7 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument(
         "--atol", type=_positive_float, default=d.atol, help="CVODE absolute tolerance (SI state units)"
     )
-    g.add_argument("--method", choices=["adams", "bdf"], default=d.method, help="CVODE method")
+    g.add_argument("--method", choices=["adams", "bdf", "erk"], default=d.method, help="integrator")
     g.add_argument(
         "--mode",
         choices=["continuous", "sampled"],

@@ -12,7 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from ._core import Gains, VcpController, VehicleParams, lemma2_exact_threshold, lyapunov_P_f
+from ._core import Gains, VcpController, VehicleParams
+from .analysis import lemma2_exact_threshold, lyapunov_P_f
 
 __all__ = ["design_report", "format_design_report"]
 
@@ -32,11 +33,8 @@ def design_report(
     c = VcpController(params, gains)
     eig = np.linalg.eigvals(c.A_cl)
     grid = np.linspace(gains.b_lower, gains.b_upper, n_grid)
-    exact = max(lemma2_exact_threshold(params, gains.alpha, c.K, gains.Q_c, b) for b in grid)
-    min_pf = min(
-        float(np.linalg.eigvalsh(lyapunov_P_f(params, gains.alpha, c.K, gains.Q_c, c.k_p, b))[0])
-        for b in grid
-    )
+    exact = max(lemma2_exact_threshold(c, b) for b in grid)
+    min_pf = min(float(np.linalg.eigvalsh(lyapunov_P_f(c, b))[0]) for b in grid)
     return {
         "params": repr(params),
         "gains": repr(gains),

@@ -11,10 +11,12 @@ add_executable(vcpflight_tests
   test_controller.cpp
   test_degenerate.cpp
   test_dynamics.cpp
+  test_erk_session.cpp
   test_equilibria.cpp
   test_estimator.cpp
   test_feasibility.cpp
   test_flapping.cpp
+  test_fields.cpp
   test_flight_conditions.cpp
   test_plugin.cpp
   test_riccati.cpp
@@ -23,6 +25,7 @@ add_executable(vcpflight_tests
   test_simulator.cpp
   test_robustness.cpp
   test_scenarios.cpp
+  test_session.cpp
   test_so3.cpp
   test_trajectory.cpp
   test_validation.cpp
@@ -31,6 +34,7 @@ add_executable(vcpflight_tests
   test_written_once.cpp
 )
 target_link_libraries(vcpflight_tests PRIVATE vcpflight::vcpflight GTest::gtest_main)
+target_include_directories(vcpflight_tests PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)  # erk_session.hpp
 vcpflight_project_target(vcpflight_tests)
 gtest_discover_tests(vcpflight_tests DISCOVERY_TIMEOUT 120)
 

@@ -163,7 +163,7 @@ TEST(AdaptiveCascade, TheNonAdaptiveCascadeKeepsTheSteadyOffsetATorqueBiasPredic
   const CascadeController c;
   const SimulationResult r = hover_run(c, plant, 6.0, ControlMode::Continuous);
   ASSERT_TRUE(r.success) << r.message;
-  const Vec3 e = r.x.back().r + kComOffset * Vec3::UnitZ();
+  const Vec3 e = r.state(r.size() - 1).r + kComOffset * Vec3::UnitZ();
   const CascadeGains& g = c.gains();
   // a roll offset (about x) tilts b3 towards -y: the CoM settles on +y... signs by the loop
   EXPECT_NEAR(std::abs(e.y()), plant.g * plant.torque_bias.x() / g.k_att / g.k_xy, 0.05 * 1e-2);
@@ -175,14 +175,14 @@ TEST(AdaptiveCascade, ConvergesToHoverAndItsEstimatesToTheTrueTorqueBias) {
   const VehicleParams plant = biased_plant();
   const SimulationResult r = hover_run(AdaptiveCascadeController(), plant, 8.0, ControlMode::Continuous);
   ASSERT_TRUE(r.success) << r.message;
-  const Vec3 e = r.x.back().r + kComOffset * Vec3::UnitZ();
+  const Vec3 e = r.state(r.size() - 1).r + kComOffset * Vec3::UnitZ();
   EXPECT_LT(e.norm(), 2e-5);
-  ASSERT_EQ(r.z.back().size(), 3);
-  EXPECT_NEAR(r.z.back()(0), plant.torque_bias.x(), 1e-3 * 1e-7);
-  EXPECT_NEAR(r.z.back()(1), plant.torque_bias.y(), 1e-3 * 1e-7);
-  EXPECT_NEAR(r.z.back()(2), 0.0, 1e-6);
-  EXPECT_EQ(r.b_hat.back(), r.z.back()(0));
-  EXPECT_LT(r.x.back().R.col(2).cross(Vec3::UnitZ()).norm(), 1e-5);
+  ASSERT_EQ(r.internal_state(r.size() - 1).size(), 3);
+  EXPECT_NEAR(r.internal_state(r.size() - 1)(0), plant.torque_bias.x(), 1e-3 * 1e-7);
+  EXPECT_NEAR(r.internal_state(r.size() - 1)(1), plant.torque_bias.y(), 1e-3 * 1e-7);
+  EXPECT_NEAR(r.internal_state(r.size() - 1)(2), 0.0, 1e-6);
+  EXPECT_EQ(r.b_hat[r.size() - 1], r.internal_state(r.size() - 1)(0));
+  EXPECT_LT(r.state(r.size() - 1).R.col(2).cross(Vec3::UnitZ()).norm(), 1e-5);
 }
 
 // The vector internal state is integrated in sampled mode too (an Euler step per sample).
@@ -190,9 +190,9 @@ TEST(AdaptiveCascade, SampledModeReachesTheSameEstimates) {
   const VehicleParams plant = biased_plant();
   const SimulationResult r = hover_run(AdaptiveCascadeController(), plant, 8.0, ControlMode::Sampled);
   ASSERT_TRUE(r.success) << r.message;
-  EXPECT_NEAR(r.z.back()(0), plant.torque_bias.x(), 1e-2 * 1e-7);
-  EXPECT_NEAR(r.z.back()(1), plant.torque_bias.y(), 1e-2 * 1e-7);
-  EXPECT_LT((r.x.back().r + kComOffset * Vec3::UnitZ()).norm(), 1e-4);
+  EXPECT_NEAR(r.internal_state(r.size() - 1)(0), plant.torque_bias.x(), 1e-2 * 1e-7);
+  EXPECT_NEAR(r.internal_state(r.size() - 1)(1), plant.torque_bias.y(), 1e-2 * 1e-7);
+  EXPECT_LT((r.state(r.size() - 1).r + kComOffset * Vec3::UnitZ()).norm(), 1e-4);
 }
 
 // A user controller with z in R^2 and z_dot = (1, t) holding the vehicle at hover: z(t) =
@@ -222,10 +222,10 @@ TEST(PluginVectorState, AUserControllersVectorStateIsIntegratedExactlyInBothMode
   EXPECT_EQ(cont.controller_name(), "clock2");
   const SimulationResult a = cont.run(State(), 0.0);
   ASSERT_TRUE(a.success) << a.message;
-  for (std::size_t i = 0; i < a.t.size(); ++i) {
-    EXPECT_NEAR(a.z[i](0), 0.5 + a.t[i], 1e-7);  // rtol 1e-8 on z ~ 1
-    EXPECT_NEAR(a.z[i](1), -1.0 + 0.5 * a.t[i] * a.t[i], 1e-7);
-    EXPECT_EQ(a.b_hat[i], a.z[i](0));
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_NEAR(a.internal_state(i)(0), 0.5 + a.t[i], 1e-7);  // rtol 1e-8 on z ~ 1
+    EXPECT_NEAR(a.internal_state(i)(1), -1.0 + 0.5 * a.t[i] * a.t[i], 1e-7);
+    EXPECT_EQ(a.b_hat[i], a.internal_state(i)(0));
   }
   o.mode = ControlMode::Sampled;
   o.sample_rate = 100.0;
@@ -233,10 +233,10 @@ TEST(PluginVectorState, AUserControllersVectorStateIsIntegratedExactlyInBothMode
       Simulator(VehicleParams::robobee(), ControllerPtr(std::make_shared<Clock2>()), SetPoint(), o).run(State(), 0.0);
   ASSERT_TRUE(b.success) << b.message;
   const double dt = 0.01;
-  for (std::size_t i = 0; i < b.t.size(); ++i) {
+  for (std::size_t i = 0; i < b.size(); ++i) {
     const double n = std::max(std::round(b.t[i] / dt) - 1.0, 0.0);
-    EXPECT_NEAR(b.z[i](0), 0.5 + n * dt, 1e-12);
-    EXPECT_NEAR(b.z[i](1), -1.0 + dt * dt * n * (n - 1.0) / 2.0, 1e-12);
+    EXPECT_NEAR(b.internal_state(i)(0), 0.5 + n * dt, 1e-12);
+    EXPECT_NEAR(b.internal_state(i)(1), -1.0 + dt * dt * n * (n - 1.0) / 2.0, 1e-12);
   }
 }
 

@@ -139,3 +139,55 @@ TEST(Analysis, Eq23UncheckedFormMatchesV) {
     EXPECT_LT(rel_err(lyapunov_V_unchecked(c, x, c.xi(x, ref)), lyapunov_V(c, x, ref)), 1e-14);
   }
 }
+
+TEST(Analysis, ControllerOverloadsEqualTheUnpackedForms) {
+  // Each overload taking the controller is the unpacked form at the controller's model, alpha,
+  // Q_c, k_w, K, P and k_p, with the model's b_w when b_w is omitted: equal to the last bit.
+  Gains g = Gains::paper(3.0);
+  g.alpha = 2.5;
+  g.k_w = 0.7e-9;
+  VehicleParams model = kParams;
+  model.b_w = 2.6e-4;
+  const VcpController c(model, g);
+  const double b = 3.1e-4;
+  EXPECT_EQ(lyapunov_P_v(c), lyapunov_P_v(c.P(), c.k_p()));
+  EXPECT_EQ(lyapunov_P_f(c), lyapunov_P_f(model, 2.5, c.K(), g.Q_c, c.k_p(), model.b_w));
+  EXPECT_EQ(lyapunov_P_f(c, b), lyapunov_P_f(model, 2.5, c.K(), g.Q_c, c.k_p(), b));
+  EXPECT_EQ(lemma2_S(c), lemma2_S(model, 2.5, c.K(), model.b_w));
+  EXPECT_EQ(lemma2_S(c, b), lemma2_S(model, 2.5, c.K(), b));
+  EXPECT_EQ(lemma2_bound(c, b), lemma2_bound(model, 2.5, c.K(), g.Q_c, b));
+  EXPECT_EQ(lemma2_bound(c), lemma2_bound(model, 2.5, c.K(), g.Q_c, model.b_w));
+  EXPECT_EQ(lemma2_bound_max(c), lemma2_bound_max(model, 2.5, c.K(), g.Q_c, g.b_lower, g.b_upper, g.k_p_grid));
+  EXPECT_EQ(lemma2_exact_threshold(c, b), lemma2_exact_threshold(model, 2.5, c.K(), g.Q_c, b));
+  for (int i = 0; i < 5; ++i) {
+    const State x = random_state();
+    EXPECT_EQ(zero_dynamics_h(c, x.R, x.omega), zero_dynamics_h(model, 2.5, 0.7e-9, x.R, x.omega, model.b_w));
+    EXPECT_EQ(zero_dynamics_h(c, x.R, x.omega, b), zero_dynamics_h(model, 2.5, 0.7e-9, x.R, x.omega, b));
+    EXPECT_EQ(zero_dynamics_g1(c, x.R, b), zero_dynamics_g1(model, 2.5, c.K(), x.R, b));
+    for (EquilibriumSet set : {EquilibriumSet::upright, EquilibriumSet::inverted}) {
+      const Vec3 phi0(0.01 * i, -0.02, 0.03);
+      const State y = equilibrium_point(c, set, 0.3 * i, phi0), y0 = equilibrium_point(model, 2.5, set, 0.3 * i, phi0);
+      EXPECT_EQ(y.r, y0.r);
+      EXPECT_EQ(y.R, y0.R);
+      EXPECT_EQ(equilibrium_set_distance(c, set, x, phi0).distance,
+                equilibrium_set_distance(model, 2.5, set, x, phi0).distance);
+    }
+  }
+  for (EquilibriumSet set : {EquilibriumSet::upright, EquilibriumSet::inverted}) {
+    EXPECT_EQ(linearisation_eq29(c, set).A, linearisation_eq29(model, 2.5, 0.7e-9, set, model.b_w).A);
+    EXPECT_EQ(linearisation_eq29(c, set, b).A, linearisation_eq29(model, 2.5, 0.7e-9, set, b).A);
+  }
+  // the escape rate against the root of lambda^2 + (b_w alpha / (m gamma)) lambda - g / (l gamma) = 0
+  const double gamma = 3.5, d = b * 2.5 / (model.m * gamma), k = model.g / (model.l * gamma);
+  const double lambda = 0.5 * (-d + std::sqrt(d * d + 4.0 * k));
+  EXPECT_LT(rel_err(inverted_escape_rate(c, b), lambda), 1e-12) << inverted_escape_rate(c, b) << " vs " << lambda;
+  // an omitted b_w is the model's; a bad one is refused naming b_w
+  EXPECT_EQ(inverted_escape_rate(c), inverted_escape_rate(c, model.b_w));
+  EXPECT_THROW(lemma2_bound(c, -1.0), InvalidArgument);
+  try {
+    lyapunov_P_f(c, 0.0);
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("b_w"), std::string::npos) << e.what();
+  }
+}

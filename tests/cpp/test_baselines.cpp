@@ -165,8 +165,8 @@ SimulationResult slow_lissajous_run(const C& c) {
 // The largest CoM error after the first 2 s [m].
 double late_com_error(const SimulationResult& r) {
   double e = 0.0;
-  for (std::size_t i = 0; i < r.t.size(); ++i)
-    if (r.t[i] >= 2.0) e = std::max(e, (r.x[i].r - (r.ref[i].phi - Vec3(0, 0, 0.036))).norm());
+  for (std::size_t i = 0; i < r.size(); ++i)
+    if (r.t[i] >= 2.0) e = std::max(e, (r.state(i).r - (r.reference(i).phi - Vec3(0, 0, 0.036))).norm());
   return e;
 }
 
@@ -213,12 +213,12 @@ TEST(Baselines, LeeProposition1PsiDecaysExponentiallyWithAFixedDesiredAttitude) 
     o.output_dt = 0.02;
     const SimulationResult r = Simulator(p, PluginController(c), SetPoint(), o).run(x0, 0.0);
     ASSERT_TRUE(r.success) << r.message;
-    const double psi0 = attitude_error_function(r.x[0].R, Mat3::Identity());
+    const double psi0 = attitude_error_function(r.state(0).R, Mat3::Identity());
     EXPECT_NEAR(psi0, 1.0 - std::cos(tilt_deg * M_PI / 180.0), 1e-12);
     double prev = psi0;
-    for (std::size_t i = 1; i < r.t.size(); ++i) {
-      EXPECT_LT((c.desired_attitude(r.x[i], r.ref[i]) - Mat3::Identity()).norm(), 1e-6);  // ~1e-9: k_x e_x
-      const double psi = attitude_error_function(r.x[i].R, Mat3::Identity());
+    for (std::size_t i = 1; i < r.size(); ++i) {
+      EXPECT_LT((c.desired_attitude(r.state(i), r.reference(i)) - Mat3::Identity()).norm(), 1e-6);  // ~1e-9: k_x e_x
+      const double psi = attitude_error_function(r.state(i).R, Mat3::Identity());
       // slowest attitude pole ~9.9 / s and Psi ~ angle^2, but from rest the angle starts slowly:
       // the envelope 2 psi0 exp(-6 t) (measured: at most 1.57 psi0 exp(-6 t), from 150 deg)
       EXPECT_LE(psi, 2.0 * psi0 * std::exp(-6.0 * r.t[i])) << tilt_deg << " deg at t = " << r.t[i];

@@ -225,16 +225,16 @@ TEST(Batch, SummaryAgreesWithADirectSimulation) {
   const SimulationResult r = sim.run(ic.x0, ic.b_hat0);
   ASSERT_TRUE(r.success);
   EXPECT_EQ(sum.steps, r.stats.steps);
-  EXPECT_EQ(sum.tilt_final, tilt_angle(r.x.back().R));
-  EXPECT_EQ(sum.b_hat_final, r.b_hat.back());
-  EXPECT_EQ(sum.xi_final, r.xi.back().norm());
+  EXPECT_EQ(sum.tilt_final, tilt_angle(r.state(r.size() - 1).R));
+  EXPECT_EQ(sum.b_hat_final, r.b_hat[r.size() - 1]);
+  EXPECT_EQ(sum.xi_final, r.xi_at(r.size() - 1).norm());
   std::size_t settle = 0;
   double max_tilt = 0.0;
-  for (std::size_t i = 0; i < r.t.size(); ++i) {
-    if (tilt_angle(r.x[i].R) >= s.criteria.settle_tilt) settle = i + 1;
-    max_tilt = std::max(max_tilt, tilt_angle(r.x[i].R));
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    if (tilt_angle(r.state(i).R) >= s.criteria.settle_tilt) settle = i + 1;
+    max_tilt = std::max(max_tilt, tilt_angle(r.state(i).R));
   }
-  ASSERT_LT(settle, r.t.size());
+  ASSERT_LT(settle, r.size());
   EXPECT_EQ(sum.settle_time, r.t[settle]);
   EXPECT_EQ(sum.max_tilt, max_tilt);
   EXPECT_EQ(sum.outcome, Outcome::Upright);

@@ -37,10 +37,10 @@ struct HandOutcome {
 HandOutcome classify(const SimulationResult& r, const OutcomeCriteria& c, const Vec3& r_d) {
   if (!r.success) return {Outcome::Failed, std::numeric_limits<double>::quiet_NaN()};
   std::size_t first_settled = 0;  // the output after the last one with tilt >= settle_tilt
-  for (std::size_t i = 0; i < r.x.size(); ++i)
-    if (!(tilt_angle(r.x[i].R) < c.settle_tilt)) first_settled = i + 1;
-  const double settle = first_settled < r.t.size() ? r.t[first_settled] : std::numeric_limits<double>::quiet_NaN();
-  const State& xf = r.x.back();
+  for (std::size_t i = 0; i < r.size(); ++i)
+    if (!(tilt_angle(r.state(i).R) < c.settle_tilt)) first_settled = i + 1;
+  const double settle = first_settled < r.size() ? r.t[first_settled] : std::numeric_limits<double>::quiet_NaN();
+  const State& xf = r.state(r.size() - 1);
   Vec6 e;
   e << xf.r - r_d, xf.v;
   const double tilt = tilt_angle(xf.R);
@@ -85,14 +85,14 @@ TEST(BatchPlugins, BaselinesGiveTheSimulatorsOutcomeAndSettleTimePerSample) {
       EXPECT_EQ(row.outcome, h.outcome) << row.message;
       EXPECT_TRUE(same_bits(row.settle_time, h.settle_time)) << row.settle_time << " vs " << h.settle_time;
       EXPECT_EQ(row.steps, r.stats.steps);
-      EXPECT_EQ(row.tilt_final, tilt_angle(r.x.back().R));
+      EXPECT_EQ(row.tilt_final, tilt_angle(r.state(r.size() - 1).R));
       Vec6 e;
-      e << r.x.back().r - r_d, r.x.back().v;
+      e << r.state(r.size() - 1).r - r_d, r.state(r.size() - 1).v;
       EXPECT_EQ(row.xi_final, e.norm());
       EXPECT_EQ(row.b_hat0, 0.0);
       EXPECT_EQ(row.b_hat_final, 0.0);
       EXPECT_NEAR(row.dist_up_final,
-                  std::sqrt(e.squaredNorm() + r.x.back().omega.squaredNorm() +
+                  std::sqrt(e.squaredNorm() + r.state(r.size() - 1).omega.squaredNorm() +
                             8.0 * std::pow(std::sin(0.5 * row.tilt_final), 2)),
                   1e-12);
       upright += row.outcome == Outcome::Upright;

@@ -377,15 +377,15 @@ TEST(ClfQp, ClosedLoopTracksTheShapedReferenceWithinTheAuthorsLimits) {
   EXPECT_EQ(sim.controller_name(), "clf_qp");
   const SimulationResult r = sim.run(sc.x0, 0.0);
   ASSERT_TRUE(r.success) << r.message;
-  EXPECT_EQ(r.b_hat.front(), sc.b_hat0);
-  for (std::size_t i = 0; i < r.u.size(); ++i) {
-    EXPECT_GE(r.u[i](0), 0.0);
-    EXPECT_LE(r.u[i](0), 40.0);
-    EXPECT_LE(std::abs(r.u[i](1)), 2e-6);
+  EXPECT_EQ(r.b_hat[0], sc.b_hat0);
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    EXPECT_GE(r.input(i)(0), 0.0);
+    EXPECT_LE(r.input(i)(0), 40.0);
+    EXPECT_LE(std::abs(r.input(i)(1)), 2e-6);
   }
-  EXPECT_LT(r.xi.back().head<3>().norm(), 5e-3);
+  EXPECT_LT(r.xi_at(r.size() - 1).head<3>().norm(), 5e-3);
   double tilt_max = 0.0;
-  for (const State& x : r.x) tilt_max = std::max(tilt_max, tilt_angle(x.R));
+  for (std::size_t k = 0; k < r.size(); ++k) tilt_max = std::max(tilt_max, tilt_angle(r.state(k).R));
   EXPECT_LT(tilt_max, M_PI / 2);
   // b_hat stayed in I_b (projection by a zero rate at the bounds, up to the integration error)
   for (const double b : r.b_hat) {

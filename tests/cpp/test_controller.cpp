@@ -239,6 +239,30 @@ TEST(Controller, GainsValidationNamesTheGain) {
   EXPECT_EQ(message(Gains()), "");
 }
 
+TEST(Controller, KpNotGivenSelectsTheBoundAndAGivenKpMustBePositive) {
+  // not given (std::nullopt, the default): k_p_factor x the Theorem 8 bound
+  Gains g = Gains::paper(0.0);
+  EXPECT_FALSE(g.k_p.has_value());
+  g.k_p_factor = 2.0;
+  const VcpController c(kParams, g);
+  EXPECT_DOUBLE_EQ(c.k_p(), 2.0 * c.k_p_bound());
+  EXPECT_NE(g.repr().find("k_p=None"), std::string::npos) << g.repr();
+  // a given value is used as it is; 0 (formerly "select from the bound"), negative, NaN and inf are refused
+  g.k_p = 3.0 * c.k_p_bound();
+  EXPECT_EQ(VcpController(kParams, g).k_p(), 3.0 * c.k_p_bound());
+  for (double bad : {0.0, -1.0, double(NAN), double(INFINITY)}) {
+    g.k_p = bad;
+    try {
+      g.validate();
+      FAIL() << "expected InvalidArgument for k_p = " << bad;
+    } catch (const InvalidArgument& e) {
+      const std::string msg = e.what();
+      EXPECT_EQ(msg.rfind("gains.k_p must be finite and > 0 when given, got " + format_double(bad), 0), 0u) << msg;
+      EXPECT_NE(msg.find("None"), std::string::npos) << msg;
+    }
+  }
+}
+
 TEST(Controller, StepsValidateTheirArguments) {
   const VcpController c;
   State x;

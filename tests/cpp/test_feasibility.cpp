@@ -73,12 +73,12 @@ TEST(Feasibility, TrackingInverseEqualsThePflClosedLoopStartedOnTheReference) {
   const SimulationResult res = sim.run(start_on(ref, o, g), VehicleParams().b_w);
   ASSERT_TRUE(res.success) << res.message;
   double worst_T = 0.0, worst_tau = 0.0;
-  for (std::size_t i = 0; i < res.t.size(); ++i) {
+  for (std::size_t i = 0; i < res.size(); ++i) {
     const Input& u = rep.u[i * 10];
     ASSERT_NEAR(rep.t[i * 10], res.t[i], 1e-12);
-    worst_T = std::max(worst_T, std::abs(u(0) - res.u[i](0)));
-    worst_tau = std::max(worst_tau, (u.segment<2>(1) - res.u[i].segment<2>(1)).norm());
-    EXPECT_LT(res.xi[i].head<3>().norm(), 1e-6);
+    worst_T = std::max(worst_T, std::abs(u(0) - res.input(i)(0)));
+    worst_tau = std::max(worst_tau, (u.segment<2>(1) - res.input(i).segment<2>(1)).norm());
+    EXPECT_LT(res.xi_at(i).head<3>().norm(), 1e-6);
   }
   EXPECT_LT(worst_T, 1e-3 * std::max(std::abs(rep.thrust_min), rep.thrust_max));
   EXPECT_LT(worst_tau, 1e-3 * rep.torque_peak.head<2>().norm());
@@ -122,7 +122,7 @@ TEST(Feasibility, ShortestFeasiblePeriodIsFeasibleAndTrackedWithinTheAuthorsLimi
   const SimulationResult res = sim.run(start_on(s.reference, o, g), VehicleParams().b_w);
   ASSERT_TRUE(res.success) << res.message;
   double err = 0.0;
-  for (const Vec6& xi : res.xi) err = std::max(err, xi.head<3>().norm());
+  for (std::size_t k = 0; k < res.size(); ++k) err = std::max(err, res.xi_at(k).head<3>().norm());
   EXPECT_LT(err, 1e-4);  // [m]
 }
 

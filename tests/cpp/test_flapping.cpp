@@ -223,9 +223,9 @@ double closed_loop_gap(double f) {
   EXPECT_TRUE(a.success) << a.message;
   EXPECT_TRUE(b.success) << b.message;
   double gap = 0.0;
-  for (std::size_t k = 0; k < a.update_t.size() && k < b.x.size(); ++k) {
+  for (std::size_t k = 0; k < a.update_t.size() && k < b.size(); ++k) {
     EXPECT_NEAR(b.t[k], a.update_t[k], 1e-9);
-    gap = std::max(gap, state_distance(a.update_seen[k], b.x[k]));
+    gap = std::max(gap, state_distance(a.update_seen[k], b.state(k)));
   }
   return gap;
 }

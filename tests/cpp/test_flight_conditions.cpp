@@ -35,20 +35,20 @@ struct Pin {
 void expect_pins(const SimulationResult& r, long steps, std::initializer_list<Pin> pins) {
   ASSERT_TRUE(r.success) << r.message;
   EXPECT_EQ(r.stats.steps, steps);
-  EXPECT_TRUE(r.x_est.empty());
-  EXPECT_TRUE(r.wind.empty());
+  EXPECT_TRUE((r.r_est.rows() == 0));
+  EXPECT_TRUE((r.wind.rows() == 0));
   for (const Pin& p : pins) {
-    ASSERT_LT(p.i, r.t.size());
+    ASSERT_LT(p.i, r.size());
     EXPECT_EQ(r.t[p.i], p.t);
-    EXPECT_EQ(r.x[p.i].r(0), p.r0) << p.i;
-    EXPECT_EQ(r.x[p.i].r(1), p.r1) << p.i;
-    EXPECT_EQ(r.x[p.i].r(2), p.r2) << p.i;
-    EXPECT_EQ(r.x[p.i].v(0), p.v0) << p.i;
-    EXPECT_EQ(r.x[p.i].R(0, 1), p.R01) << p.i;
-    EXPECT_EQ(r.x[p.i].omega(2), p.w2) << p.i;
+    EXPECT_EQ(r.state(p.i).r(0), p.r0) << p.i;
+    EXPECT_EQ(r.state(p.i).r(1), p.r1) << p.i;
+    EXPECT_EQ(r.state(p.i).r(2), p.r2) << p.i;
+    EXPECT_EQ(r.state(p.i).v(0), p.v0) << p.i;
+    EXPECT_EQ(r.state(p.i).R(0, 1), p.R01) << p.i;
+    EXPECT_EQ(r.state(p.i).omega(2), p.w2) << p.i;
     EXPECT_EQ(r.b_hat[p.i], p.b) << p.i;
-    EXPECT_EQ(r.u[p.i](0), p.u0) << p.i;
-    EXPECT_EQ(r.u[p.i](1), p.u1) << p.i;
+    EXPECT_EQ(r.input(p.i)(0), p.u0) << p.i;
+    EXPECT_EQ(r.input(p.i)(1), p.u1) << p.i;
   }
 }
 
@@ -94,7 +94,7 @@ SensingOptions ideal_raw_sensors(double rate) {
 
 double max_position_difference(const SimulationResult& a, const SimulationResult& b) {
   double m = 0.0;
-  for (std::size_t i = 0; i < std::min(a.x.size(), b.x.size()); ++i) m = std::max(m, (a.x[i].r - b.x[i].r).norm());
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) m = std::max(m, (a.state(i).r - b.state(i).r).norm());
   return m;
 }
 
@@ -238,12 +238,12 @@ TEST(FlightConditions, IdealRawSensorsAtTheControllerRateSeeTheTruthAtEachSample
   o.sensing = ideal_raw_sensors(1000.0);
   const SimulationResult seen = Simulator(h.plant, h.controller, ControllerKind::Pfl, SetPoint(), o).run(x0, 0.0);
   ASSERT_TRUE(seen.success) << seen.message;
-  ASSERT_EQ(seen.x_est.size(), seen.x.size());
+  ASSERT_EQ(static_cast<std::size_t>(seen.r_est.rows()), seen.size());
   // output i (at sample i) holds the estimate made at sample i - 1, of the state recorded there
-  for (std::size_t i = 1; i < seen.x.size(); ++i) {
-    EXPECT_EQ(seen.x_est[i].r, seen.x[i - 1].r) << i;
-    EXPECT_EQ(seen.x_est[i].omega, seen.x[i - 1].omega) << i;
-    EXPECT_LT((seen.x_est[i].R - seen.x[i - 1].R).norm(), 1e-15) << i;
+  for (std::size_t i = 1; i < seen.size(); ++i) {
+    EXPECT_EQ(seen.estimate(i).r, seen.state(i - 1).r) << i;
+    EXPECT_EQ(seen.estimate(i).omega, seen.state(i - 1).omega) << i;
+    EXPECT_LT((seen.estimate(i).R - seen.state(i - 1).R).norm(), 1e-15) << i;
   }
   const double diff = max_position_difference(truth, seen);
   EXPECT_GT(diff, 0.0);   // the finite-difference velocity is not the true one
@@ -264,18 +264,18 @@ TEST(FlightConditions, LatencyShiftsTheMeasuredPositionByExactlyItsValue) {
   ASSERT_TRUE(r.success) << r.message;
   const MotionCapture mocap(o.sensing.mocap, 0);
   int checked = 0;
-  for (std::size_t i = 1; i < r.t.size(); ++i) {
+  for (std::size_t i = 1; i < r.size(); ++i) {
     const double t_ctrl = r.t[i - 1];  // the sample whose estimate is held at output i
     const long j = mocap.latest_index(t_ctrl);
     if (j < 0) {
-      EXPECT_EQ(r.x_est[i].r, x0.r) << i;  // before the first frame: the initial state
+      EXPECT_EQ(r.estimate(i).r, x0.r) << i;  // before the first frame: the initial state
       continue;
     }
     const double t_j = mocap.sample_time(j);
     // the output at t_j (outputs every controller sample, and frames fall on samples)
     const std::size_t k = static_cast<std::size_t>(std::lround(t_j * 1000.0));
     ASSERT_NEAR(r.t[k], t_j, 1e-15);
-    EXPECT_EQ(r.x_est[i].r, r.x[k].r) << "output " << i << ", frame " << j;
+    EXPECT_EQ(r.estimate(i).r, r.state(k).r) << "output " << i << ", frame " << j;
     ++checked;
   }
   EXPECT_GT(checked, 80);
@@ -297,10 +297,10 @@ TEST(FlightConditions, RawNoiseStatisticsMatchTheSensorParameters) {
   ASSERT_TRUE(r.success) << r.message;
   double sr = 0.0, sa = 0.0, sw = 0.0;
   long n = 0;
-  for (std::size_t i = 2; i < r.t.size(); ++i) {
-    sr += (r.x_est[i].r - r.x[i - 1].r).squaredNorm();
-    sa += log_so3(r.x[i - 1].R.transpose() * r.x_est[i].R).squaredNorm();
-    sw += (r.x_est[i].omega - r.x[i - 1].omega).squaredNorm();
+  for (std::size_t i = 2; i < r.size(); ++i) {
+    sr += (r.estimate(i).r - r.state(i - 1).r).squaredNorm();
+    sa += log_so3(r.state(i - 1).R.transpose() * r.estimate(i).R).squaredNorm();
+    sw += (r.estimate(i).omega - r.state(i - 1).omega).squaredNorm();
     n += 3;
   }
   EXPECT_NEAR(std::sqrt(sr / n) / 1e-4, 1.0, 0.04);
@@ -322,10 +322,10 @@ TEST(FlightConditions, EstimatorCompensatesTheLatencyWithinItsOwnCovariance) {
   auto rms = [](const SimulationResult& r, double t0, double t1, bool attitude) {
     double s = 0.0;
     long n = 0;
-    for (std::size_t i = 1; i < r.t.size(); ++i) {
+    for (std::size_t i = 1; i < r.size(); ++i) {
       if (r.t[i] < t0 || r.t[i] > t1) continue;
-      s += attitude ? log_so3(r.x[i - 1].R.transpose() * r.x_est[i].R).squaredNorm()
-                    : (r.x_est[i].r - r.x[i - 1].r).squaredNorm();
+      s += attitude ? log_so3(r.state(i - 1).R.transpose() * r.estimate(i).R).squaredNorm()
+                    : (r.estimate(i).r - r.state(i - 1).r).squaredNorm();
       n += 3;
     }
     return std::sqrt(s / n);
@@ -366,21 +366,21 @@ TEST(FlightConditions, SameSeedSameRunDifferentSeedDifferentRun) {
   const SimulationResult a = h.run(ControllerKind::Pfl, 3), b = h.run(ControllerKind::Pfl, 3);
   const SimulationResult c = h.run(ControllerKind::Pfl, 4), d = h.run(ControllerKind::Pfl);
   ASSERT_TRUE(a.success && c.success && d.success);
-  ASSERT_EQ(a.wind.size(), a.t.size());
-  for (std::size_t i = 0; i < a.t.size(); ++i) {
-    EXPECT_EQ(a.x[i].r, b.x[i].r);
-    EXPECT_EQ(a.x_est[i].r, b.x_est[i].r);
-    EXPECT_EQ(a.wind[i], b.wind[i]);
+  ASSERT_EQ(static_cast<std::size_t>(a.wind.rows()), a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a.state(i).r, b.state(i).r);
+    EXPECT_EQ(a.estimate(i).r, b.estimate(i).r);
+    EXPECT_EQ(a.wind_at(i), b.wind_at(i));
   }
-  EXPECT_NE(a.x.back().r, c.x.back().r);
-  EXPECT_NE(a.wind.back(), c.wind.back());
+  EXPECT_NE(a.state(a.size() - 1).r, c.state(c.size() - 1).r);
+  EXPECT_NE(a.wind_at(a.size() - 1), c.wind_at(c.size() - 1));
   // run(seed) is the options' seeds sample_seed(seed, 1) and sample_seed(seed, 2)
   Hover h2 = h;
   h2.options.sensing.seed = sample_seed(3, 1);
   h2.options.wind.seed = sample_seed(3, 2);
   const SimulationResult e = h2.run();
-  EXPECT_EQ(e.x.back().r, a.x.back().r);
-  EXPECT_EQ(e.wind.back(), a.wind.back());
+  EXPECT_EQ(e.state(e.size() - 1).r, a.state(a.size() - 1).r);
+  EXPECT_EQ(e.wind_at(e.size() - 1), a.wind_at(a.size() - 1));
 }
 
 TEST(FlightConditions, BatchWithSensingAndTurbulenceIsIdenticalForOneAndTwoThreads) {
@@ -418,7 +418,7 @@ TEST(FlightConditions, ConstantWindTiltsTheHoverByTheHandComputedAngle) {
   h.options.wind.field.mean = w;
   const SimulationResult r = h.run();
   ASSERT_TRUE(r.success) << r.message;
-  const State& xf = r.x.back();
+  const State& xf = r.state(r.size() - 1);
   EXPECT_LT(xf.v.norm(), 1e-5);
   EXPECT_LT(xf.omega.norm(), 1e-4);
   const Vec3 axis = (Vec3(0, 0, h.plant.g) - h.plant.b_w * w / h.plant.m).normalized();
@@ -427,13 +427,13 @@ TEST(FlightConditions, ConstantWindTiltsTheHoverByTheHandComputedAngle) {
   EXPECT_NEAR(std::acos(xf.R(2, 2)), tilt, 1e-5);
   EXPECT_GT(tilt, 0.01);  // a visible tilt [rad]
   // the recorded wind is the mean
-  EXPECT_EQ(r.wind.back(), w);
+  EXPECT_EQ(r.wind_at(r.size() - 1), w);
   // the same in continuous mode
   Hover hc = h;
   hc.options.mode = ControlMode::Continuous;
   const SimulationResult rc = hc.run();
   ASSERT_TRUE(rc.success) << rc.message;
-  EXPECT_LT((rc.x.back().R.col(2) - axis).norm(), 1e-5);
+  EXPECT_LT((rc.state(rc.size() - 1).R.col(2) - axis).norm(), 1e-5);
 }
 
 TEST(FlightConditions, OneMinusCosGustResponseReturnsToHoverAndItsKinksAreRestarts) {
@@ -448,16 +448,17 @@ TEST(FlightConditions, OneMinusCosGustResponseReturnsToHoverAndItsKinksAreRestar
     const SimulationResult r = h.run();
     ASSERT_TRUE(r.success) << r.message;
     double peak = 0.0, peak_v = 0.0;
-    for (const State& x : r.x) {
+    for (std::size_t k = 0; k < r.size(); ++k) {
+      const State x = r.state(k);
       peak = std::max(peak, (x.r - h.x0().r).norm());
       peak_v = std::max(peak_v, x.v.norm());
     }
-    EXPECT_GT(peak, 1e-3);                                     // the gust moves it [m]
-    EXPECT_LT((r.x.back().r - h.x0().r).norm(), 0.03 * peak);  // and it comes back
-    EXPECT_LT(r.x.back().v.norm(), 0.05 * peak_v);
+    EXPECT_GT(peak, 1e-3);                                                // the gust moves it [m]
+    EXPECT_LT((r.state(r.size() - 1).r - h.x0().r).norm(), 0.03 * peak);  // and it comes back
+    EXPECT_LT(r.state(r.size() - 1).v.norm(), 0.05 * peak_v);
     // the wind at the peak time
     const std::size_t ipk = static_cast<std::size_t>(std::lround(0.3005 / 0.01));
-    EXPECT_NEAR(r.wind[ipk].x(), h.options.wind.field.gust.at(r.t[ipk]).x(), 0.0);
+    EXPECT_NEAR(r.wind_at(ipk).x(), h.options.wind.field.gust.at(r.t[ipk]).x(), 0.0);
     // the onset, the peak and the end are restarts of CVODE (3 more than the samples)
     const long samples = mode == ControlMode::Sampled ? 4999 : 0;
     EXPECT_EQ(r.stats.reinitialisations, samples + 3) << static_cast<int>(mode);
@@ -480,7 +481,7 @@ TEST(FlightConditions, DeadZoneFreezesTheEstimateWhileTheErrorIsInside) {
   const SimulationResult dz = hz.run(ControllerKind::Adaptive, 1, b0);
   ASSERT_TRUE(plain.success && dz.success);
   for (double b : dz.b_hat) EXPECT_EQ(b, b0);
-  EXPECT_NE(plain.b_hat.back(), b0);
+  EXPECT_NE(plain.b_hat[plain.size() - 1], b0);
   // sigma-modification on the true state at rest at the set point: xi = 0 and no drag, so f4 = 0
   // and the Euler steps of b_hat_dot = -sigma (b_hat - b_0) give b_k = b_0 - (b_0 - b(0)) (1 -
   // sigma dt)^k; the output at t = 1 s holds b after 999 steps
@@ -490,7 +491,7 @@ TEST(FlightConditions, DeadZoneFreezesTheEstimateWhileTheErrorIsInside) {
   hs.options.adaptation.b_0 = 3.0e-4;
   const SimulationResult sg = hs.run(ControllerKind::Adaptive, std::nullopt, b0);
   ASSERT_TRUE(sg.success);
-  EXPECT_NEAR(sg.b_hat.back() / (3e-4 - 2e-4 * std::pow(1.0 - 5.0 * 1e-3, 999)), 1.0, 1e-12);
+  EXPECT_NEAR(sg.b_hat[sg.size() - 1] / (3e-4 - 2e-4 * std::pow(1.0 - 5.0 * 1e-3, 999)), 1.0, 1e-12);
 }
 
 // --- allocation-free per sample ------------------------------------------------------------------

@@ -53,14 +53,15 @@ class Clock : public ControllerBase {
 void expect_identical(const SimulationResult& a, const SimulationResult& b) {
   ASSERT_TRUE(a.success) << a.message;
   ASSERT_TRUE(b.success) << b.message;
-  ASSERT_EQ(a.t.size(), b.t.size());
+  ASSERT_EQ(a.size(), b.size());
   EXPECT_EQ(a.stats.steps, b.stats.steps);
   EXPECT_EQ(a.stats.rhs_evaluations, b.stats.rhs_evaluations);
-  for (std::size_t i = 0; i < a.t.size(); ++i) {
+  for (std::size_t i = 0; i < a.size(); ++i) {
     ASSERT_EQ(a.t[i], b.t[i]);
-    ASSERT_TRUE(a.x[i].r == b.x[i].r && a.x[i].R == b.x[i].R && a.x[i].v == b.x[i].v && a.x[i].omega == b.x[i].omega)
+    ASSERT_TRUE(a.state(i).r == b.state(i).r && a.state(i).R == b.state(i).R && a.state(i).v == b.state(i).v &&
+                a.state(i).omega == b.state(i).omega)
         << "at t = " << a.t[i];
-    ASSERT_TRUE(a.u[i] == b.u[i]) << "at t = " << a.t[i];
+    ASSERT_TRUE(a.input(i) == b.input(i)) << "at t = " << a.t[i];
     ASSERT_EQ(a.b_hat[i], b.b_hat[i]);
   }
 }
@@ -106,7 +107,7 @@ TEST(Plugin, TheInternalStateIsIntegratedInBothModes) {
     ASSERT_TRUE(r.success) << r.message;
     // sampled: the value held, that of the last sample before t (one Euler step of 1/2000 s each)
     const double lag = mode == ControlMode::Sampled ? 1.0 / 2000.0 : 0.0;
-    for (std::size_t i = 1; i < r.t.size(); ++i) EXPECT_NEAR(r.b_hat[i], 0.5 + r.t[i] - lag, 1e-9) << r.t[i];
+    for (std::size_t i = 1; i < r.size(); ++i) EXPECT_NEAR(r.b_hat[i], 0.5 + r.t[i] - lag, 1e-9) << r.t[i];
   }
 }
 
@@ -151,7 +152,7 @@ TEST(Plugin, SampledOutputTimesWithinRoundingOfASampleTimeAreRecorded) {
   const SimulationResult r =
       Simulator(s.plant, VcpController(s.plant, s.gains), ControllerKind::Pfl, s.reference, o).run(s.x0, 0.0);
   ASSERT_TRUE(r.success) << r.message;
-  EXPECT_EQ(r.t.size(), 11u);
+  EXPECT_EQ(r.size(), 11u);
 }
 
 }  // namespace

@@ -211,7 +211,7 @@ TEST(Robustness, SimulatorReportsNoOutputItDidNotIntegrateTo) {
       x0.r = Vec3(0.0, 0.0, 0.05);
       const SimulationResult res = Simulator(p, c, kind, sp, o).run(x0, Gains::paper(0.0).b_lower);
       EXPECT_FALSE(res.success);
-      ASSERT_EQ(res.t.size(), 1u) << res.message;
+      ASSERT_EQ(res.size(), 1u) << res.message;
       EXPECT_EQ(res.t[0], 0.0);
       EXPECT_EQ(res.t_end, 0.0);
       // "... CVODE's step size became NaN (its initial step estimate broke down ...)" or, when the
@@ -240,12 +240,12 @@ TEST(Robustness, SimulatorFailingInItsFirstStepReturnsTheInitialState) {
       o.mode = mode;
       const SimulationResult res = Simulator(p, c, ControllerKind::Pfl, SetPoint(), o).run(x0, p.b_w);
       EXPECT_FALSE(res.success);
-      ASSERT_EQ(res.t.size(), 1u) << res.message;
+      ASSERT_EQ(res.size(), 1u) << res.message;
       EXPECT_EQ(res.t[0], 0.0);
-      EXPECT_EQ(res.x[0].r, x0.r);
-      EXPECT_EQ(res.x[0].v, x0.v);
-      EXPECT_EQ(res.x[0].omega, x0.omega);
-      EXPECT_LT((res.x[0].R - Mat3::Identity()).norm(), 1e-15);
+      EXPECT_EQ(res.state(0).r, x0.r);
+      EXPECT_EQ(res.state(0).v, x0.v);
+      EXPECT_EQ(res.state(0).omega, x0.omega);
+      EXPECT_LT((res.state(0).R - Mat3::Identity()).norm(), 1e-15);
     }
   }
 }

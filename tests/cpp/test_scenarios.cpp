@@ -88,12 +88,12 @@ TEST(Scenarios, AuthorsLoggedRunStaysUprightAndTracks) {
   const SimulationResult res = s.run();
   ASSERT_TRUE(res.success) << res.message;
   double max_tilt = 0.0, err_late = 0.0, err_2s = 0.0, min_thrust = 1e9;
-  for (std::size_t i = 0; i < res.t.size(); ++i) {
-    min_thrust = std::min(min_thrust, res.u[i](0));
+  for (std::size_t i = 0; i < res.size(); ++i) {
+    min_thrust = std::min(min_thrust, res.input(i)(0));
     if (res.t[i] < 2.0) continue;
-    max_tilt = std::max(max_tilt, std::acos(std::clamp(res.x[i].R(2, 2), -1.0, 1.0)));
-    if (err_2s == 0.0) err_2s = res.xi[i].head<3>().norm();
-    if (res.t[i] >= 3.5) err_late = std::max(err_late, res.xi[i].head<3>().norm());
+    max_tilt = std::max(max_tilt, std::acos(std::clamp(res.state(i).R(2, 2), -1.0, 1.0)));
+    if (err_2s == 0.0) err_2s = res.xi_at(i).head<3>().norm();
+    if (res.t[i] >= 3.5) err_late = std::max(err_late, res.xi_at(i).head<3>().norm());
   }
   EXPECT_LT(max_tilt, 35.0 * M_PI / 180.0);
   EXPECT_GT(min_thrust, 4.0);

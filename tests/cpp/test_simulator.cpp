@@ -34,11 +34,11 @@ TEST(Simulator, PflErrorFollowsTheLinearFlowExactly) {
     const Simulator sim(kPlant, c, ControllerKind::Pfl, ref, o);
     const SimulationResult r = sim.run(tilted(), kPlant.b_w);
     ASSERT_TRUE(r.success) << r.message;
-    const Vec6 xi0 = r.xi.front();
+    const Vec6 xi0 = r.xi_at(0);
     double worst = 0;
-    for (std::size_t i = 0; i < r.t.size(); ++i) {
+    for (std::size_t i = 0; i < r.size(); ++i) {
       const Mat6 E = (c.A_cl() * r.t[i]).exp();
-      worst = std::max(worst, (r.xi[i] - E * xi0).norm() / xi0.norm());
+      worst = std::max(worst, (r.xi_at(i) - E * xi0).norm() / xi0.norm());
     }
     EXPECT_LT(worst, 1e-7) << (which ? "Lissajous" : "set point");
   }
@@ -49,11 +49,11 @@ TEST(Simulator, OutputsAreOnSO3AndTheEstimateStaysInIb) {
   s.options.t_final = 3.0;
   const SimulationResult r = s.run();
   ASSERT_TRUE(r.success) << r.message;
-  ASSERT_EQ(r.t.size(), 3001u);
-  for (std::size_t i = 0; i < r.t.size(); ++i) {
-    EXPECT_LT(orthonormality_error(r.x[i].R), 1e-14);
-    EXPECT_NEAR(r.x[i].R.determinant(), 1.0, 1e-14);
-    EXPECT_NEAR(rot_to_quat(r.x[i].R).norm(), 1.0, 1e-15);
+  ASSERT_EQ(r.size(), 3001u);
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    EXPECT_LT(orthonormality_error(r.state(i).R), 1e-14);
+    EXPECT_NEAR(r.state(i).R.determinant(), 1.0, 1e-14);
+    EXPECT_NEAR(rot_to_quat(r.state(i).R).norm(), 1.0, 1e-15);
     EXPECT_NEAR(r.quaternion_norm[i], 1.0, 1e-7);  // the integrated quaternion before normalisation
     EXPECT_GE(r.b_hat[i], s.gains.b_lower);
     EXPECT_LE(r.b_hat[i], s.gains.b_upper);
@@ -99,9 +99,11 @@ TEST(Simulator, DivergenceStopsTheRunAndKeepsWhatItComputed) {
   EXPECT_EQ(r.flag_name, "CV_ROOT_RETURN");
   EXPECT_NE(r.message.find("the vehicle diverged at t = "), std::string::npos) << r.message;
   EXPECT_LT(r.t_end, 10.0);
-  EXPECT_GT(r.t.size(), 100u);
-  EXPECT_EQ(r.t.back(), r.t_end);
-  EXPECT_NEAR(std::max({r.x.back().r.norm(), r.x.back().v.norm(), r.x.back().omega.norm()}), 1e4, 1e-3);
+  EXPECT_GT(r.size(), 100u);
+  EXPECT_EQ(r.t[r.size() - 1], r.t_end);
+  EXPECT_NEAR(
+      std::max({r.state(r.size() - 1).r.norm(), r.state(r.size() - 1).v.norm(), r.state(r.size() - 1).omega.norm()}),
+      1e4, 1e-3);
 }
 
 TEST(Simulator, TooMuchWorkIsReportedWithSundialsFlagName) {
@@ -112,7 +114,7 @@ TEST(Simulator, TooMuchWorkIsReportedWithSundialsFlagName) {
   EXPECT_FALSE(r.success);
   EXPECT_EQ(r.flag_name, "CV_TOO_MUCH_WORK");
   EXPECT_NE(r.message.find("CVODE stopped at t = "), std::string::npos) << r.message;
-  EXPECT_GT(r.t.size(), 1u);  // the initial output and where it stopped
+  EXPECT_GT(r.size(), 1u);  // the initial output and where it stopped
   EXPECT_GT(r.t_end, 0.0);
 }
 
@@ -124,9 +126,10 @@ TEST(Simulator, SampledModeTracksLikeContinuousMode) {
   const SimulationResult samp = s.run();
   ASSERT_TRUE(samp.success) << samp.message;
   EXPECT_EQ(samp.stats.reinitialisations, 9999);
-  ASSERT_EQ(samp.t.size(), cont.t.size());
+  ASSERT_EQ(samp.size(), cont.size());
   double worst = 0;
-  for (std::size_t i = 0; i < cont.t.size(); ++i) worst = std::max(worst, ((cont.xi[i] - samp.xi[i]).head<3>()).norm());
+  for (std::size_t i = 0; i < cont.size(); ++i)
+    worst = std::max(worst, ((cont.xi_at(i) - samp.xi_at(i)).head<3>()).norm());
   EXPECT_LT(worst, 2e-3);  // [m]
 }
 
@@ -139,7 +142,7 @@ TEST(Simulator, BdfAgreesWithAdams) {
   s.options.method = Method::Bdf;
   const SimulationResult b = s.run();
   ASSERT_TRUE(b.success) << b.message;
-  for (std::size_t i = 0; i < a.t.size(); i += 100) EXPECT_LT((a.x[i].r - b.x[i].r).norm(), 1e-7);
+  for (std::size_t i = 0; i < a.size(); i += 100) EXPECT_LT((a.state(i).r - b.state(i).r).norm(), 1e-7);
 }
 
 TEST(Simulator, OptionsAndInitialConditionsAreValidated) {
@@ -168,6 +171,6 @@ TEST(Simulator, OptionsAndInitialConditionsAreValidated) {
   s2.options.t_final = 0.5;
   s2.options.output_times = {0.1, 0.25, 0.5};
   const SimulationResult r = s2.run();
-  ASSERT_EQ(r.t.size(), 3u);
+  ASSERT_EQ(r.size(), 3u);
   EXPECT_EQ(r.t[1], 0.25);
 }

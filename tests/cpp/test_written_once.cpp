@@ -99,8 +99,9 @@ TEST(WrittenOnce, BatchSettleTimeIsTheSettleRuleOfItsTilts) {
     const RunSummary row = runner.run_initial_conditions({ic}, 1).at(0);
     const SimulationResult r = sim.run(ic.x0, ic.b_hat0);
     std::vector<double> tilt;
-    for (const State& x : r.x) tilt.push_back(tilt_angle(x.R));
-    const double expected = settle_time(r.t, tilt, s.criteria.settle_tilt);
+    for (std::size_t k = 0; k < r.size(); ++k) tilt.push_back(tilt_angle(r.state(k).R));
+    const std::vector<double> t(r.t.data(), r.t.data() + r.size());
+    const double expected = settle_time(t, tilt, s.criteria.settle_tilt);
     EXPECT_TRUE(std::isfinite(expected)) << tilt0;
     EXPECT_EQ(row.settle_time, expected) << tilt0;
   }

@@ -534,8 +534,8 @@ inline GainsCase read_gains(Bytes& in) {
     g.k_p_grid = in.pick(-2, 64, g.k_p_grid);
     g.allow_k_p_below_bound = in.flag();
     c.sane = q_sane && r_sane && g.alpha >= 1e-2 && g.alpha <= 1e2 && g.k_c <= 10.0 && g.k_w <= 1.0 &&
-             g.Gamma >= 1e-20 && g.Gamma <= 1.0 && g.b_lower >= 1e-7 && g.b_upper <= 1.0 && g.k_p <= 1e15 &&
-             g.k_p_factor <= 100.0;
+             g.Gamma >= 1e-20 && g.Gamma <= 1.0 && g.b_lower >= 1e-7 && g.b_upper <= 1.0 &&
+             (!g.k_p || *g.k_p <= 1e15) && g.k_p_factor <= 100.0;
   }
   Expect& e = c.expect;
   e.add(positive(g.alpha), "gains.alpha");
@@ -548,11 +548,11 @@ inline GainsCase read_gains(Bytes& in) {
   e.add(positive(g.b_upper), "gains.b_upper");
   if (positive(g.b_lower) == Verdict::valid && positive(g.b_upper) == Verdict::valid && !(g.b_lower < g.b_upper))
     e.add(Verdict::invalid, "gains.b_lower");
-  e.add(nonnegative(g.k_p), "gains.k_p");
+  if (g.k_p) e.add(positive(*g.k_p), "gains.k_p");  // not given: k_p_factor x the bound
   e.add(std::isfinite(g.k_p_factor) && g.k_p_factor > 1.0 ? Verdict::valid : Verdict::invalid, "gains.k_p_factor");
   e.add(g.k_p_grid >= 2 ? Verdict::valid : Verdict::invalid, "gains.k_p_grid");
   // An explicit k_p must exceed the Lemma 2 bound (unknown here): either; checked after.
-  if (g.k_p != 0.0 && !g.allow_k_p_below_bound) e.add(Verdict::either, "gains.k_p");
+  if (g.k_p && !g.allow_k_p_below_bound) e.add(Verdict::either, "gains.k_p");
   c.sane = c.sane && e.verdict != Verdict::invalid;
   return c;
 }

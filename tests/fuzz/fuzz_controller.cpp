@@ -149,7 +149,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // every eigenvalue of A_c - B_c K has real part < -k_c (section 7.1)
   const double re = Eigen::EigenSolver<Mat6>(c->A_cl(), false).eigenvalues().real().maxCoeff();
   FUZZ_CHECK(re < -g.g.k_c || !sane, ctx + " max Re eig(A_cl) = " + format_double(re));
-  if (g.g.k_p != 0.0 && !g.g.allow_k_p_below_bound) FUZZ_CHECK(c->k_p() > c->k_p_bound(), ctx);
+  if (g.g.k_p && !g.g.allow_k_p_below_bound) FUZZ_CHECK(c->k_p() > c->k_p_bound(), ctx);
   check_steps(*c, sane, in);
   return 0;
 }

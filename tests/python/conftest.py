@@ -37,8 +37,8 @@ def eq32_error(c: vf.VcpController, plant: vf.VehicleParams, x: vf.State, r: vf.
     minus V_dot along the plant with b := b_hat, against (b - b_hat) f4. Returns the error
     relative to the size of the terms, and the controller output."""
     out = c.tracking(x, b_hat, r)
-    v_true = vf.lyapunov_V_dot(c, x, vf.plant_derivative(plant, x, out.u), r)
-    v_bhat = vf.lyapunov_V_dot(c, x, vf.plant_derivative(plant.replace(b_w=b_hat), x, out.u), r)
+    v_true = vf.analysis.lyapunov_V_dot(c, x, vf.plant_derivative(plant, x, out.u), r)
+    v_bhat = vf.analysis.lyapunov_V_dot(c, x, vf.plant_derivative(plant.replace(b_w=b_hat), x, out.u), r)
     lhs, rhs = v_true - v_bhat, (plant.b_w - b_hat) * out.f4
     return abs(lhs - rhs) / (abs(v_true) + abs(v_bhat) + abs(rhs)), out
 

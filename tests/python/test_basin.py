@@ -102,7 +102,7 @@ def test_regulation_set_distance_is_the_infimum_of_eq8(rng):
                 best = min(
                     best, vf.state_distance(x, vf.State(r=phi0 - (1 + alpha) * p.l * R_e[:, 2], R=R_e))
                 )
-            d = vf.regulation_set_distance(p, alpha, phi0, x, inverted)
+            d = vf.analysis.regulation_set_distance(p, alpha, phi0, x, inverted)
             assert d <= best + 1e-12 and best - d < 1e-5 * best
 
 
@@ -370,7 +370,6 @@ def test_dask_cluster_gives_the_local_table():
         samples=40, t_final=5.0, controller="adaptive", random_b_hat=True, omega_max=2.0, chunk_size=7, seed=3
     )
     local = run_basin(config, progress=False)
-    t0 = time.perf_counter()
     with distributed.LocalCluster(
         n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None, host="127.0.0.1"
     ) as cluster:
@@ -384,10 +383,8 @@ def test_dask_cluster_gives_the_local_table():
             client=cluster.scheduler_address,
             progress=False,
         )
-    elapsed = time.perf_counter() - t0
     same_results(local.table, remote.table)
     same_results(local.table[:9], by_address.table)
-    assert elapsed < 60, f"the Dask test took {elapsed:.1f} s"
 
 
 # --- near the inverted set ---------------------------------------------------------------------

@@ -32,22 +32,21 @@ def runner(controller, t_final: float = 3.0) -> vf.BatchRunner:
     )
 
 
-def hand_outcome(res, r_d: np.ndarray, crit: dict) -> tuple[str, float]:
+def hand_outcome(res, r_d: np.ndarray, crit: vf.OutcomeCriteria) -> tuple[str, float]:
     """The outcome and settle time of batch.hpp, from a Simulator result, with the CoM error as xi."""
     if not res.success:
         return "FAILED", math.nan
     tilt = np.arccos(np.clip(np.asarray(res.R)[:, 2, 2], -1.0, 1.0))
-    above = np.nonzero(~(tilt < crit["settle_tilt"]))[0]
+    above = np.nonzero(~(tilt < crit.settle_tilt))[0]
     first = 0 if above.size == 0 else above[-1] + 1
     settle = res.t[first] if first < len(res.t) else math.nan
     e = np.concatenate([np.asarray(res.r)[-1] - r_d, np.asarray(res.v)[-1]])
     still = (
-        np.linalg.norm(e) < crit["xi_tol"]
-        and np.linalg.norm(np.asarray(res.omega)[-1, :2]) < crit["omega_xy_tol"]
+        np.linalg.norm(e) < crit.xi_tol and np.linalg.norm(np.asarray(res.omega)[-1, :2]) < crit.omega_xy_tol
     )
-    if still and tilt[-1] < crit["upright_tilt"]:
+    if still and tilt[-1] < crit.upright_tilt:
         return "UPRIGHT", settle
-    if still and tilt[-1] > crit["inverted_tilt"]:
+    if still and tilt[-1] > crit.inverted_tilt:
         return "INVERTED", settle
     return "NOT_SETTLED", settle
 

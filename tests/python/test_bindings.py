@@ -113,7 +113,13 @@ def test_every_core_name_is_exported_by_the_package():
     # the stub's agreement with the module is tests/python/test_stubs.py's (stubtest)
     import vcpflight._core as core
 
-    public = {n for n in dir(core) if not n.startswith("_")}
+    public = {n for n in dir(core) if not n.startswith("_")} - {"analysis"}
     assert public <= set(vf.__all__), (
         f"names of vcpflight._core missing from vcpflight.__all__: {public - set(vf.__all__)}"
+    )
+    # and those of the submodule vcpflight._core.analysis by vcpflight.analysis
+    analysis = {n for n in dir(core.analysis) if not n.startswith("_")}
+    assert analysis <= set(vf.analysis.__all__), (
+        f"names of vcpflight._core.analysis missing from vcpflight.analysis.__all__: "
+        f"{analysis - set(vf.analysis.__all__)}"
     )

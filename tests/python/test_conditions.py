@@ -112,7 +112,7 @@ def test_robust_adaptation_dead_zone_and_sigma_leakage():
     assert dz.b_hat_dot(ctrl, 2e-4, 1e6, xi_out) == ctrl.b_hat_dot(2e-4, 1e6)
     sg = vf.RobustAdaptation(kind="sigma", sigma=0.5, b_0=2e-4)
     assert sg.b_hat_dot(ctrl, 3e-4, 0.0, xi_out) == pytest.approx(-0.5e-4, rel=1e-12)
-    assert repr(sg).startswith("RobustAdaptation(kind=sigma")
+    assert repr(sg).startswith("RobustAdaptation(kind=AdaptationModification.sigma")
 
 
 @pytest.mark.parametrize(

@@ -49,8 +49,8 @@ def test_eq19_eq20_closed_loop_attitude(rng):
     for _ in range(50):
         x = random_state(rng)
         w_dot = vf.plant_derivative(P, x, c.pfl(x)).omega_dot
-        h = vf.zero_dynamics_h(P, g.alpha, g.k_w, x.R, x.omega, P.b_w)
-        g1 = vf.zero_dynamics_g1(P, g.alpha, c.K, x.R, P.b_w)
+        h = vf.analysis.zero_dynamics_h(c, x.R, x.omega)  # the model's b_w, the gains' alpha and k_w
+        g1 = vf.analysis.zero_dynamics_g1(c, x.R)
         assert rel_err(h + g1 @ c.xi(x), w_dot) < 1e-9
 
 
@@ -90,7 +90,8 @@ def test_every_bound_class_has_its_own_repr():
 
     missing = [
         name
-        for name, cls in inspect.getmembers(core, inspect.isclass)
+        for module in (core, core.analysis)
+        for name, cls in inspect.getmembers(module, inspect.isclass)
         if not issubclass(cls, BaseException) and "__repr__" not in cls.__dict__
     ]
     assert missing == []
@@ -98,12 +99,10 @@ def test_every_bound_class_has_its_own_repr():
 
 def test_lemma2_objects(paper_controller):
     c = paper_controller
-    Pf = vf.lyapunov_P_f(P, 3.0, c.K, c.gains.Q_c, c.k_p, P.b_w)
+    Pf = vf.analysis.lyapunov_P_f(c, P.b_w)
     assert np.linalg.eigvalsh(Pf)[0] > 0
-    S = vf.lemma2_S(P, 3.0, c.K, P.b_w)
-    assert vf.lemma2_bound(P, 3.0, c.K, c.gains.Q_c, P.b_w) == pytest.approx(np.linalg.eigvalsh(S)[-1] / 10.0)
-    assert vf.lemma2_exact_threshold(P, 3.0, c.K, c.gains.Q_c, P.b_w) <= vf.lemma2_bound(
-        P, 3.0, c.K, c.gains.Q_c, P.b_w
-    )
-    Pv = vf.lyapunov_P_v(c.P, c.k_p)
+    S = vf.analysis.lemma2_S(c, P.b_w)
+    assert vf.analysis.lemma2_bound(c, P.b_w) == pytest.approx(np.linalg.eigvalsh(S)[-1] / 10.0)
+    assert vf.analysis.lemma2_exact_threshold(c, P.b_w) <= vf.analysis.lemma2_bound(c, P.b_w)
+    Pv = vf.analysis.lyapunov_P_v(c)
     assert Pv.shape == (9, 9) and Pv[0, 0] == 0.5

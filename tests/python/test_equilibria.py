@@ -11,7 +11,7 @@ import vcpflight as vf
 P = vf.VehicleParams()
 ALPHA = 3.0
 GAMMA = 1.0 + ALPHA
-UP, INV = vf.EquilibriumSet.upright, vf.EquilibriumSet.inverted
+UP, INV = vf.analysis.EquilibriumSet.upright, vf.analysis.EquilibriumSet.inverted
 
 
 def rz(psi):
@@ -42,7 +42,7 @@ def test_eq8_distance_matches_numpy_brute_force(rng):
         x = random_state(rng)
         phi0 = rng.uniform(-0.5, 0.5, 3) if i % 2 else np.zeros(3)
         for set_, sign in [(UP, 1.0), (INV, -1.0)]:
-            d = vf.equilibrium_set_distance(P, ALPHA, set_, x, phi0=phi0)
+            d = vf.analysis.equilibrium_set_distance(P, ALPHA, set_, x, phi0=phi0)
             brute = min(d_np(x, *set_point_np(sign, psi, phi0)) for psi in psis)
             assert d.distance <= brute * (1 + 1e-15)
             assert brute**2 - d.distance**2 <= 2 * (np.pi / 20000) ** 2 + 1e-14
@@ -55,16 +55,20 @@ def test_eq8_distance_matches_numpy_brute_force(rng):
 def test_eq21_eq22_points_are_in_the_sets_and_the_flip_exchanges_them():
     tf = vf.VcpTransform(P, ALPHA)
     for psi in [0.0, 1.3, -3.0]:
-        up = vf.equilibrium_point(P, ALPHA, UP, psi=psi)
-        inv = vf.equilibrium_point(P, ALPHA, INV, psi=psi)
+        up = vf.analysis.equilibrium_point(P, ALPHA, UP, psi=psi)
+        inv = vf.analysis.equilibrium_point(P, ALPHA, INV, psi=psi)
         for y, s in [(up, 1.0), (inv, -1.0)]:
             np.testing.assert_allclose(tf.eta(y), 0.0, atol=1e-17)
             assert y.R[2, 2] == s
-        assert vf.equilibrium_set_distance(P, ALPHA, UP, up).distance < 1e-15
-        assert vf.equilibrium_set_distance(P, ALPHA, INV, inv).distance < 1e-15
+        assert vf.analysis.equilibrium_set_distance(P, ALPHA, UP, up).distance < 1e-15
+        assert vf.analysis.equilibrium_set_distance(P, ALPHA, INV, inv).distance < 1e-15
         expected = np.sqrt((2 * GAMMA * P.l) ** 2 + 8.0)
-        assert vf.equilibrium_set_distance(P, ALPHA, INV, up).distance == pytest.approx(expected, rel=1e-14)
-        assert vf.equilibrium_set_distance(P, ALPHA, UP, inv).distance == pytest.approx(expected, rel=1e-14)
+        assert vf.analysis.equilibrium_set_distance(P, ALPHA, INV, up).distance == pytest.approx(
+            expected, rel=1e-14
+        )
+        assert vf.analysis.equilibrium_set_distance(P, ALPHA, UP, inv).distance == pytest.approx(
+            expected, rel=1e-14
+        )
 
 
 def closed_loop_jacobian_np(controller, x_e, h=1e-5):
@@ -91,9 +95,11 @@ def test_eq29_numerical_linearisation_against_numpy_and_the_roots(k_c):
     damping, stiffness = P.b_w * ALPHA / (P.m * GAMMA), P.g / (P.l * GAMMA)
     yaw = c.gains.k_w / P.I_zz
     for set_, s in [(INV, -1.0), (UP, 1.0)]:
-        x_e = vf.equilibrium_point(P, ALPHA, set_, psi=0.6)
+        x_e = vf.analysis.equilibrium_point(P, ALPHA, set_, psi=0.6)
         A_np = closed_loop_jacobian_np(c, x_e)
-        lin = vf.closed_loop_linearisation(c, x_e, coordinates=vf.TangentCoordinates.original)
+        lin = vf.analysis.closed_loop_linearisation(
+            c, x_e, coordinates=vf.analysis.TangentCoordinates.original
+        )
         assert np.linalg.norm(lin.A - A_np) / np.linalg.norm(A_np) < 1e-7
         A, ev = lin  # C++ order: A, eigenvalues
         assert A.shape == (12, 12) and ev.dtype == np.complex128 and ev.shape == (12,)
@@ -102,8 +108,8 @@ def test_eq29_numerical_linearisation_against_numpy_and_the_roots(k_c):
         expected = np.concatenate([np.linalg.eigvals(c.A_cl), roots, roots, [0.0, -yaw]])
         for lam in expected:
             assert np.min(np.abs(ev - lam)) < 1e-7
-        eq29 = vf.linearisation_eq29(P, ALPHA, c.gains.k_w, set_, P.b_w)
-        vcp = vf.closed_loop_linearisation(c, x_e)
+        eq29 = vf.analysis.linearisation_eq29(P, ALPHA, c.gains.k_w, set_, P.b_w)
+        vcp = vf.analysis.closed_loop_linearisation(c, x_e)
         np.testing.assert_allclose(vcp.A[6:, 6:], eq29.A, atol=1e-10 * np.linalg.norm(vcp.A))
         n_pos = int(np.sum(ev.real > 1e-6))
         assert n_pos == (2 if set_ == INV else 0)
@@ -114,75 +120,83 @@ def test_eq29_numerical_linearisation_against_numpy_and_the_roots(k_c):
 
 def test_adaptive_frozen_estimate_analytic_matches_finite_differences():
     c = vf.VcpController(P, vf.Gains.paper(3.0))
-    x_e = vf.equilibrium_point(P, ALPHA, INV, psi=-1.0, phi0=[0.1, 0.0, 0.3])
+    x_e = vf.analysis.equilibrium_point(P, ALPHA, INV, psi=-1.0, phi0=[0.1, 0.0, 0.3])
     for b_hat in c.gains.I_b:
-        fd = vf.closed_loop_linearisation(c, x_e, b_hat=b_hat)
-        an = vf.closed_loop_linearisation_analytic(c, x_e, b_hat=b_hat)
+        fd = vf.analysis.closed_loop_linearisation(c, x_e, b_hat=b_hat)
+        an = vf.analysis.closed_loop_linearisation_analytic(c, x_e, b_hat=b_hat)
         assert np.linalg.norm(fd.A - an.A) / np.linalg.norm(an.A) < 1e-10
 
 
 @pytest.mark.parametrize(
     "call, exc, pattern",
     [
-        (lambda c: vf.equilibrium_point(P, -1.0, UP), ValueError, r"alpha must be finite and > 0, got -1"),
         (
-            lambda c: vf.equilibrium_point(P, ALPHA, UP, psi=np.nan),
+            lambda c: vf.analysis.equilibrium_point(P, -1.0, UP),
+            ValueError,
+            r"alpha must be finite and > 0, got -1",
+        ),
+        (
+            lambda c: vf.analysis.equilibrium_point(P, ALPHA, UP, psi=np.nan),
             ValueError,
             r"psi must be finite, got nan",
         ),
         (
-            lambda c: vf.equilibrium_point(P, ALPHA, UP, phi0=[0, 0]),
+            lambda c: vf.analysis.equilibrium_point(P, ALPHA, UP, phi0=[0, 0]),
             ValueError,
             r"phi0 must be a real array of shape \(3,\)",
         ),
-        (lambda c: vf.equilibrium_point(P, ALPHA, "up"), TypeError, r"incompatible function arguments"),
         (
-            lambda c: vf.equilibrium_set_distance(P, ALPHA, INV, vf.State(), phi0=[np.inf, 0, 0]),
+            lambda c: vf.analysis.equilibrium_point(P, ALPHA, "up"),
+            TypeError,
+            r"incompatible function arguments",
+        ),
+        (
+            lambda c: vf.analysis.equilibrium_set_distance(P, ALPHA, INV, vf.State(), phi0=[np.inf, 0, 0]),
             ValueError,
             r"phi0 must be finite",
         ),
         (
-            lambda c: vf.closed_loop_linearisation(c, vf.State(R=vf.axis_angle([1, 0, 0], 0.2))),
+            lambda c: vf.analysis.closed_loop_linearisation(c, vf.State(R=vf.axis_angle([1, 0, 0], 0.2))),
             ValueError,
             r"x_e must be a point of M_up \(21\) or M_inv \(22\).*got distance 0.28\d* to M_up",
         ),
         (
-            lambda c: vf.closed_loop_linearisation(c, vf.State(omega=[0, 0, 1])),
+            lambda c: vf.analysis.closed_loop_linearisation(c, vf.State(omega=[0, 0, 1])),
             ValueError,
             r"x_e must be a point of M_up.*got distance 1 to M_up",
         ),
         (
-            lambda c: vf.closed_loop_linearisation(c, vf.State(), b_hat=-1e-4),
+            lambda c: vf.analysis.closed_loop_linearisation(c, vf.State(), b_hat=-1e-4),
             ValueError,
             r"b_hat must be finite and > 0",
         ),
         (
-            lambda c: vf.closed_loop_linearisation(c, vf.State(), b_w=0.0),
+            lambda c: vf.analysis.closed_loop_linearisation(c, vf.State(), b_w=0.0),
             ValueError,
             r"b_w must be finite and > 0, got 0",
         ),
         (
-            lambda c: vf.closed_loop_linearisation(c, vf.State(), step=-1.0),
+            lambda c: vf.analysis.closed_loop_linearisation(c, vf.State(), step=-1.0),
             ValueError,
             r"step must be finite and > 0",
         ),
         (
-            lambda c: vf.closed_loop_linearisation(c, vf.State(), 1e-4),
+            lambda c: vf.analysis.closed_loop_linearisation(c, vf.State(), 1e-4),
             TypeError,
             r"incompatible function arguments",
         ),
         (
-            lambda c: vf.closed_loop_linearisation_analytic(c, vf.State(), coordinates="tangent"),
+            lambda c: vf.analysis.closed_loop_linearisation_analytic(c, vf.State(), coordinates="tangent"),
             TypeError,
             r"incompatible function arguments",
         ),
         (
-            lambda c: vf.linearisation_eq29(P, ALPHA, -1.0, INV, 2e-4),
+            lambda c: vf.analysis.linearisation_eq29(P, ALPHA, -1.0, INV, 2e-4),
             ValueError,
             r"k_w must be finite and >= 0, got -1",
         ),
         (
-            lambda c: vf.linearisation_eq29(P, ALPHA, 0.0, INV, -2e-4),
+            lambda c: vf.analysis.linearisation_eq29(P, ALPHA, 0.0, INV, -2e-4),
             ValueError,
             r"b_w must be finite and > 0",
         ),
@@ -195,9 +209,9 @@ def test_bad_input_gets_a_clear_error(paper_controller, call, exc, pattern):
 
 def test_state_at_the_origin_is_a_point_of_m_up_for_its_own_set_point(paper_controller):
     # phi0 = eta1(x_e): the identity attitude at rest is an equilibrium of the tracking law with that set point
-    lin = vf.closed_loop_linearisation(paper_controller, vf.State())
+    lin = vf.analysis.closed_loop_linearisation(paper_controller, vf.State())
     assert np.all(lin.eigenvalues.real < 1e-6)
     assert "Linearisation(A=<12x12>" in repr(lin)
     assert "SetDistance(distance=0" in repr(
-        vf.equilibrium_set_distance(P, ALPHA, UP, vf.State(r=[0, 0, -GAMMA * P.l]))
+        vf.analysis.equilibrium_set_distance(P, ALPHA, UP, vf.State(r=[0, 0, -GAMMA * P.l]))
     )

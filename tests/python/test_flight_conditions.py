@@ -37,7 +37,7 @@ def test_options_are_keyword_built_printed_and_pickled_whole():
     opts = sampled(wind=wind, sensing=sensing, adaptation=adapt)
     assert wind.active() and wind.turbulent() and "WindOptions(" in repr(wind)
     assert "SensingOptions(enabled=True" in repr(sensing)
-    assert "wind=active" in repr(opts) and "sensing=enabled" in repr(opts)
+    assert "wind=WindOptions(" in repr(opts) and "sensing=SensingOptions(enabled=True" in repr(opts)
     back = pickle.loads(pickle.dumps(opts))
     assert back.wind.seed == 4 and back.wind.field.gust.shape == "step"
     np.testing.assert_array_equal(back.wind.turbulence.sigma, [0.1, 0.1, 0.05])

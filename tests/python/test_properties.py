@@ -128,7 +128,9 @@ def test_outputs_are_finite(c, x, r, u, b_frac):
     for out in (c.adaptive(x, b_hat), c.tracking(x, b_hat, r)):
         assert np.all(np.isfinite(out.u)) and math.isfinite(out.f4) and math.isfinite(out.b_hat_dot)
     assert math.isfinite(c.k_p) and c.k_p > c.k_p_bound > 0
-    assert math.isfinite(vf.lyapunov_V(c, x, r)) and math.isfinite(vf.lyapunov_V_dot(c, x, d, r))
+    assert math.isfinite(vf.analysis.lyapunov_V(c, x, r)) and math.isfinite(
+        vf.analysis.lyapunov_V_dot(c, x, d, r)
+    )
     tf = c.transform
     for a in (tf.eta(x), tf.f1(x.R, x.omega), tf.C1(x.R), tf.C2(x.R), tf.lf2_eta1(x), tf.eta_dot(x, u)):
         assert np.all(np.isfinite(a))
@@ -243,8 +245,8 @@ def test_invalid_params_are_refused(field, value):
     value=bad_positive,
 )
 def test_invalid_scalar_gains_are_refused(field, value):
-    if field in ("k_c", "k_w", "k_p") and value == 0.0:
-        return  # >= 0 is allowed for these
+    if field in ("k_c", "k_w") and value == 0.0:
+        return  # >= 0 is allowed for these (k_p = 0 is refused: "not given" is None)
     refused(lambda: vf.Gains(**{field: value}), f"gains.{field}")
 
 
@@ -326,7 +328,7 @@ def test_non_rotations_are_refused(R, kind, eps, ij):
         (lambda: c.transform.A(R), "R "),
         (lambda: vf.log_so3(R), "R "),
         (lambda: vf.VcpTransform().inverse(np.zeros(3), np.zeros(3), R, np.zeros(3)), "R "),
-        (lambda: vf.zero_dynamics_h(vf.VehicleParams(), 3.0, 0.0, R, np.zeros(3), 2e-4), "R "),
+        (lambda: vf.analysis.zero_dynamics_h(c, R, np.zeros(3)), "R "),
     ]:
         refused(call, name)
 

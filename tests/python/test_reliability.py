@@ -53,11 +53,10 @@ def one_line(stderr: str) -> str:
 def test_out_under_a_file_is_refused_before_any_work_in_one_line(tmp_path, command):
     blocker = tmp_path / "a_file"
     blocker.write_text("x")
-    # 10^6 basin runs would take many minutes: refusing within seconds shows nothing ran
+    # 10^6 basin runs would take hours: if any ran, the run outlives the subprocess timeout (a hang
+    # guard, not a timing assertion) and the test fails with TimeoutExpired
     extra = ["--samples", "1000000"] if command == "basin" else []
-    t0 = time.perf_counter()
-    res = vcpflight(command, "--out", str(blocker / "sub"), *extra)
-    assert time.perf_counter() - t0 < 20
+    res = vcpflight(command, "--out", str(blocker / "sub"), *extra, timeout=300)
     assert res.returncode == 1
     line = one_line(res.stderr)
     assert line.startswith(f"vcpflight {command}: error: cannot create the output folder {blocker / 'sub'}")

@@ -334,6 +334,6 @@ def test_recorded_V_and_xi_are_eq23_at_the_outputs():
     for i in range(len(res)):
         x = vf.State(r=res.r[i], R=res.R[i], v=res.v[i], omega=res.omega[i])
         ref = vf.Reference(phi=res.phi[i], phi_dot=res.phi_dot[i], phi_ddot=res.phi_ddot[i])
-        assert res.V[i] == pytest.approx(vf.lyapunov_V(c, x, ref), rel=1e-13)
+        assert res.V[i] == pytest.approx(vf.analysis.lyapunov_V(c, x, ref), rel=1e-13)
         np.testing.assert_allclose(res.xi[i], c.xi(x, ref), rtol=1e-13, atol=1e-15)
         np.testing.assert_allclose(res.phi[i], s.reference.at(res.t[i]).phi, atol=1e-15)

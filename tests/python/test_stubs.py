@@ -1,18 +1,22 @@
-"""The type stub python/vcpflight/_core.pyi is the one scripts/gen_stubs.sh generates from the
-compiled module, and mypy's stubtest finds it consistent with that module."""
+"""The type stubs python/vcpflight/_core/__init__.pyi and analysis.pyi (the submodule
+vcpflight._core.analysis) are the ones scripts/gen_stubs.sh generates from the compiled module, and
+mypy's stubtest finds them consistent with it."""
 
 from __future__ import annotations
 
 import importlib.util
 import os
 import re
+import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 GEN = ROOT / "scripts" / "gen_stubs.py"
-STUB = ROOT / "python" / "vcpflight" / "_core.pyi"
+STUBS = ROOT / "python" / "vcpflight" / "_core"
+STUB = STUBS / "__init__.pyi"
+ANALYSIS_STUB = STUBS / "analysis.pyi"
 ALLOWLIST = ROOT / "scripts" / "stubtest_allowlist.txt"
 
 
@@ -29,18 +33,27 @@ def _check(output: Path) -> subprocess.CompletedProcess:
     )
 
 
-def test_committed_stub_equals_the_generated_one():
-    proc = _check(STUB)
+def test_committed_stubs_equal_the_generated_ones():
+    proc = _check(STUBS)
     assert proc.returncode == 0, proc.stderr
 
 
 def test_stale_stub_is_reported_with_the_command_to_run(tmp_path):
-    stale = tmp_path / "_core.pyi"
-    stale.write_text(STUB.read_text().replace("def hat(", "def hat_renamed(", 1))
+    stale = tmp_path / "_core"
+    shutil.copytree(STUBS, stale)
+    (stale / "__init__.pyi").write_text(STUB.read_text().replace("def hat(", "def hat_renamed(", 1))
     proc = _check(stale)
     assert proc.returncode == 1
     assert "-def hat_renamed(" in proc.stderr and "+def hat(" in proc.stderr
     assert "run scripts/gen_stubs.sh" in proc.stderr
+
+
+def test_the_analysis_submodule_has_its_own_stub_and_the_top_level_none_of_its_names():
+    top, sub = STUB.read_text(), ANALYSIS_STUB.read_text()
+    assert "from . import analysis" in top or "import analysis" in top
+    for name in ["lemma2_bound", "equilibrium_point", "closed_loop_linearisation"]:
+        assert f"def {name}(" in sub and f"def {name}(" not in top, name
+    assert "class EquilibriumSet" in sub and "class EquilibriumSet" not in top
 
 
 def test_postprocess_makes_none_defaults_optional_and_replace_return_its_class():
@@ -65,13 +78,13 @@ def test_postprocess_makes_none_defaults_optional_and_replace_return_its_class()
 
 
 def test_stub_is_precise_about_arrays_and_references():
-    stub = STUB.read_text()
+    stub = STUB.read_text() + ANALYSIS_STUB.read_text()
     assert (
         'def hat(w: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:'
         in stub
     )
     assert "reference: SetPoint | Lissajous | SampledReference | None = None" in stub
-    assert "coordinates: TangentCoordinates = TangentCoordinates.vcp" in stub
+    assert "coordinates: TangentCoordinates = TangentCoordinates.vcp" in ANALYSIS_STUB.read_text()
     # the only Any left: a plug-in controller (any object with a control method), __eq__'s other and
     # the callable of the pickle protocol's __reduce__ (a functools.partial of the class)
     untyped = [line.strip() for line in stub.splitlines() if "typing.Any" in line]
@@ -94,7 +107,7 @@ def test_stubtest_finds_the_stub_consistent_with_the_module(tmp_path):
             sys.executable,
             "-m",
             "mypy.stubtest",
-            "vcpflight._core",
+            "vcpflight._core",  # and its submodule vcpflight._core.analysis (stubtest follows the package)
             "--allowlist",
             str(ALLOWLIST),
             "--concise",

@@ -25,21 +25,23 @@ def test_inverted_escape_rate_is_the_positive_root_of_corrected_eq29(plant, alph
         rate = inverted_escape_rate(BasinConfig(plant=plant, alpha=alpha, k_w=k_w))
         assert rate == pytest.approx(by_hand, rel=1e-14, abs=0)
     # and it is the one unstable mode, twice (x_1 and x_2)
-    ev = vf.linearisation_eq29(p, alpha, 0.45e-9, vf.EquilibriumSet.inverted, p.b_w).eigenvalues
+    ev = vf.analysis.linearisation_eq29(
+        p, alpha, 0.45e-9, vf.analysis.EquilibriumSet.inverted, p.b_w
+    ).eigenvalues
     assert np.sum(ev.real > 0) == 2 and np.all(np.abs(ev.imag) == 0)
 
 
 def test_regulation_set_distance_is_equilibrium_set_distance(rng):
     p, alpha, phi0 = vf.VehicleParams(), 3.0, np.array([0.1, -0.2, 0.3])
-    sets = {False: vf.EquilibriumSet.upright, True: vf.EquilibriumSet.inverted}
+    sets = {False: vf.analysis.EquilibriumSet.upright, True: vf.analysis.EquilibriumSet.inverted}
     for _ in range(20):
         q = rng.normal(size=4)
         x = vf.State(
             r=rng.uniform(-0.1, 0.1, 3), R=vf.quat_to_rot(q / np.linalg.norm(q)), v=rng.normal(size=3)
         )
         for inverted, set_ in sets.items():
-            d = vf.equilibrium_set_distance(p, alpha, set_, x, phi0=phi0).distance
-            assert vf.regulation_set_distance(p, alpha, phi0, x, inverted) == d
+            d = vf.analysis.equilibrium_set_distance(p, alpha, set_, x, phi0=phi0).distance
+            assert vf.analysis.regulation_set_distance(p, alpha, phi0, x, inverted) == d
 
 
 def settle_by_hand(t, values, threshold):

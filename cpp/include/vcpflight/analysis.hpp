@@ -174,4 +174,39 @@ Linearisation closed_loop_linearisation_analytic(const VcpController& c, const S
 /// -b_w alpha / (2 m gamma)). Throws InvalidArgument for invalid p, alpha or b_w, or k_w < 0.
 Linearisation linearisation_eq29(const VehicleParams& p, double alpha, double k_w, EquilibriumSet set, double b_w);
 
+// --- the same, for a controller ---------------------------------------------------------------
+// Each takes what the unpacked form takes from the controller: its model c.params(), the gains'
+// alpha, Q_c, k_w, I_b and k_p_grid, the designed K and P and the k_p in use, c.k_p(). An omitted
+// drag coefficient b_w is the model's, c.params().b_w. Each equals the unpacked form called with
+// those values (tests/cpp/test_analysis.cpp, ControllerOverloads*), with the same checks.
+
+/// Eq. (24) for the controller: lyapunov_P_v(c.P(), c.k_p()).
+Mat9 lyapunov_P_v(const VcpController& c);
+/// Eq. (26) for the controller and the drag coefficient b_w (default the model's).
+Mat9 lyapunov_P_f(const VcpController& c, std::optional<double> b_w = std::nullopt);
+/// Eq. (27): S for the controller's K and the drag coefficient b_w (default the model's).
+Mat6 lemma2_S(const VcpController& c, std::optional<double> b_w = std::nullopt);
+/// Lemma 2: lambda_M(S(b_w)) / lambda_m(Q_c) for the controller (b_w default the model's).
+double lemma2_bound(const VcpController& c, std::optional<double> b_w = std::nullopt);
+/// Theorem 8: the Lemma 2 bound maximised over the gains' I_b on k_p_grid points: c.k_p_bound().
+double lemma2_bound_max(const VcpController& c);
+/// The exact threshold behind Lemma 2 for the controller (b_w default the model's).
+double lemma2_exact_threshold(const VcpController& c, std::optional<double> b_w = std::nullopt);
+/// Eq. (19), corrected, for the controller's model, alpha and k_w (b_w default the model's).
+Vec3 zero_dynamics_h(const VcpController& c, const Mat3& R, const Vec3& omega,
+                     std::optional<double> b_w = std::nullopt);
+/// Eq. (20) for the controller's model, alpha and K (b_w default the model's).
+Mat36 zero_dynamics_g1(const VcpController& c, const Mat3& R, std::optional<double> b_w = std::nullopt);
+/// The point y(psi) of M_up or M_inv for the controller's model and alpha.
+State equilibrium_point(const VcpController& c, EquilibriumSet set, double psi = 0.0, const Vec3& phi0 = Vec3::Zero());
+/// Eq. (8) to M_up or M_inv for the controller's model and alpha.
+SetDistance equilibrium_set_distance(const VcpController& c, EquilibriumSet set, const State& x,
+                                     const Vec3& phi0 = Vec3::Zero());
+/// Eq. (29), corrected, for the controller's model, alpha and k_w (b_w default the model's).
+Linearisation linearisation_eq29(const VcpController& c, EquilibriumSet set, std::optional<double> b_w = std::nullopt);
+/// The escape rate from M_inv: the positive eigenvalue lambda [1/s] of linearisation_eq29 at M_inv,
+/// the root of lambda^2 + (b_w alpha / (m gamma)) lambda - g / (l gamma) = 0 (Theorems 7-8: a run
+/// started delta from M_inv leaves it in about ln(1 / delta) / lambda).
+double inverted_escape_rate(const VcpController& c, std::optional<double> b_w = std::nullopt);
+
 }  // namespace vcpflight

@@ -25,6 +25,7 @@
 
 #include "vcpflight/controller.hpp"
 #include "vcpflight/dynamics.hpp"
+#include "vcpflight/fields.hpp"
 #include "vcpflight/params.hpp"
 #include "vcpflight/simulator.hpp"
 #include "vcpflight/types.hpp"
@@ -59,6 +60,18 @@ struct OutcomeCriteria {
   double settle_tilt = 0.017453292519943295;   ///< 1 deg [rad], in (0, pi)
   /// Throws InvalidArgument naming the field, the value and the rule.
   void validate() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("upright_tilt", &OutcomeCriteria::upright_tilt, "UPRIGHT below this tilt at t_final [rad], in (0, pi/2)"),
+        field("inverted_tilt", &OutcomeCriteria::inverted_tilt, "INVERTED above this tilt [rad], in (pi/2, pi)"),
+        field("xi_tol", &OutcomeCriteria::xi_tol, "on |xi| = |(eta1 - phi0, eta2)| [m, m/s], > 0"),
+        field("omega_xy_tol", &OutcomeCriteria::omega_xy_tol, "on |(omega_1, omega_2)| [rad/s], > 0"),
+        field("settle_tilt", &OutcomeCriteria::settle_tilt, "settled below this tilt [rad], in (0, pi)"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(OutcomeCriteria)
 };
 
 /// A regulation study: the vehicle, the controller and the distribution of initial conditions.
@@ -67,7 +80,7 @@ struct OutcomeCriteria {
 /// (a plant b_w outside I_b is accepted: it leaves Theorem 8's assumption, for robustness studies).
 struct RegulationStudy {
   VehicleParams plant;  ///< the true vehicle (and the controller's model)
-  Gains gains;          ///< controller gains (k_p from Lemma 2 when gains.k_p = 0)
+  Gains gains;          ///< controller gains (k_p from Lemma 2 when gains.k_p is not given)
   ControllerKind kind =
       ControllerKind::Adaptive;    ///< Pfl: (15); Adaptive: (30)-(31); Plugin: set by BatchRunner's plug-in constructor
   Vec3 set_point = Vec3::Zero();   ///< phi0, the VCP set point [m]
@@ -86,6 +99,27 @@ struct RegulationStudy {
   static SimulationOptions default_options();
   /// Throws InvalidArgument naming the field, the value and the rule.
   void validate() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("plant", &RegulationStudy::plant, "the true vehicle (and the controller's model)"),
+        field("gains", &RegulationStudy::gains, "controller gains"),
+        field("kind", &RegulationStudy::kind,
+              "pfl (15), adaptive (30)-(31), or plugin (a BatchRunner with a controller)"),
+        field("set_point", &RegulationStudy::set_point, "phi0, the VCP set point (3,) [m]"),
+        field("vcp_offset", &RegulationStudy::vcp_offset, "eta1(0) - phi0 (3,) [m]"),
+        field("v_max", &RegulationStudy::v_max, "v(0) uniform in the ball |v| <= v_max [m/s], >= 0"),
+        field("omega_max", &RegulationStudy::omega_max,
+              "omega(0) uniform in the ball |omega| <= omega_max [rad/s], >= 0"),
+        field("random_b_hat", &RegulationStudy::random_b_hat, "b_hat(0) uniform in I_b, else b_hat0"),
+        field("b_hat0", &RegulationStudy::b_hat0, "fixed b_hat(0) [N s/m] in I_b; 0: the lower end"),
+        field("seed", &RegulationStudy::seed, "master seed of the per-sample generators"),
+        field("options", &RegulationStudy::options, "simulation options (default: default_options())"),
+        field("criteria", &RegulationStudy::criteria, "outcome criteria at t_final"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(RegulationStudy)
 };
 
 /// One initial condition of a study: the plant state, b_hat(0) and the seed it was drawn from.

@@ -7,9 +7,11 @@
 /// Gamma = 0.3 is in the mg-m-s system of the authors' code and equals 0.3e-12 kg^2 in SI
 /// (Gamma scales with mass squared, docs/errata.md, U1). Use gamma_from_mg_m_s() to convert.
 
+#include <optional>
 #include <string>
 
 #include "vcpflight/dynamics.hpp"
+#include "vcpflight/fields.hpp"
 #include "vcpflight/params.hpp"
 #include "vcpflight/trajectory.hpp"  // Reference
 #include "vcpflight/types.hpp"
@@ -27,17 +29,19 @@ double gamma_from_mg_m_s(double gamma_mg_m_s);
 /// Every gain of the VCP controllers in one place. The defaults are the paper's (section
 /// 7.2) in SI units, with k_c = 0.
 struct Gains {
-  double alpha = 3.0;        ///< VCP placement: the VCP is gamma = 1 + alpha times r_w above the CoM [-]
-  Mat6 Q_c = paper_Q_c();    ///< LQR state weight (symmetric positive definite, 6 x 6)
-  Mat3 R_c = paper_R_c();    ///< LQR input weight (symmetric positive definite, 3 x 3)
-  double k_c = 0.0;          ///< eigenvalue shift of section 7.1 [1/s], >= 0
-  double k_w = 0.45e-9;      ///< yaw damping, tau_3 = -k_w omega_3 [N m s], >= 0 (paper: k_w = I_zz numerically)
-  double Gamma = 0.3e-12;    ///< adaptation gain of (31) [kg^2], > 0 (= 0.3 in mg-m-s)
-  double b_lower = 0.8e-4;   ///< lower end of I_b [N s/m] (0.4 x 2e-4)
-  double b_upper = 8.0e-4;   ///< upper end of I_b [N s/m] (4 x 2e-4)
-  double k_p = 0.0;          ///< k_p of (24), (26); 0 selects k_p_factor x the Lemma 2 bound maximised over I_b
-  double k_p_factor = 1.01;  ///< safety factor on the Lemma 2 bound when k_p = 0, > 1
-  int k_p_grid = 1001;       ///< grid points (both ends included) for the maximum over I_b, >= 2
+  double alpha = 3.0;       ///< VCP placement: the VCP is gamma = 1 + alpha times r_w above the CoM [-]
+  Mat6 Q_c = paper_Q_c();   ///< LQR state weight (symmetric positive definite, 6 x 6)
+  Mat3 R_c = paper_R_c();   ///< LQR input weight (symmetric positive definite, 3 x 3)
+  double k_c = 0.0;         ///< eigenvalue shift of section 7.1 [1/s], >= 0
+  double k_w = 0.45e-9;     ///< yaw damping, tau_3 = -k_w omega_3 [N m s], >= 0 (paper: k_w = I_zz numerically)
+  double Gamma = 0.3e-12;   ///< adaptation gain of (31) [kg^2], > 0 (= 0.3 in mg-m-s)
+  double b_lower = 0.8e-4;  ///< lower end of I_b [N s/m] (0.4 x 2e-4)
+  double b_upper = 8.0e-4;  ///< upper end of I_b [N s/m] (4 x 2e-4)
+  /// k_p of (24), (26), > 0 when given; not given (std::nullopt, None in Python) selects k_p_factor x the
+  /// Lemma 2 bound maximised over I_b. The value in use is VcpController::k_p().
+  std::optional<double> k_p;
+  double k_p_factor = 1.01;            ///< safety factor on the Lemma 2 bound when k_p is not given, > 1
+  int k_p_grid = 1001;                 ///< grid points (both ends included) for the maximum over I_b, >= 2
   bool allow_k_p_below_bound = false;  ///< accept an explicit k_p at or below the bound (for studies)
 
   /// The paper's gains with the given k_c (section 7.2).
@@ -45,6 +49,26 @@ struct Gains {
   /// Throws InvalidArgument naming the gain, the value and the rule.
   void validate() const;
   std::string repr() const;
+
+  /// The field list (fields.hpp): equality here, the keyword constructor, attributes, replace,
+  /// pickling and repr in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("alpha", &Gains::alpha, "VCP placement: the VCP is gamma = 1 + alpha times r_w above the CoM [-], > 0"),
+        field("Q_c", &Gains::Q_c, "LQR state weight (6 x 6), symmetric positive definite"),
+        field("R_c", &Gains::R_c, "LQR input weight (3 x 3), symmetric positive definite"),
+        field("k_c", &Gains::k_c, "eigenvalue shift of section 7.1 [1/s], >= 0"),
+        field("k_w", &Gains::k_w, "yaw damping, tau_3 = -k_w omega_3 [N m s], >= 0"),
+        field("Gamma", &Gains::Gamma, "adaptation gain of (31) [kg^2], > 0 (the paper's 0.3 mg-m-s is 0.3e-12)"),
+        field("b_lower", &Gains::b_lower, "lower end of I_b [N s/m]"),
+        field("b_upper", &Gains::b_upper, "upper end of I_b [N s/m]"),
+        field("k_p", &Gains::k_p, "k_p of (24), (26) > 0; 0 (not given): k_p_factor x the Lemma 2 bound over I_b"),
+        field("k_p_factor", &Gains::k_p_factor, "safety factor on the Lemma 2 bound when k_p is not given, > 1"),
+        field("k_p_grid", &Gains::k_p_grid, "grid points for the maximum over I_b, >= 2"),
+        field("allow_k_p_below_bound", &Gains::allow_k_p_below_bound,
+              "accept an explicit k_p at or below the bound (for studies)"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(Gains)
 };
 
 /// What the adaptive controllers return: the input and the estimate's derivative.
@@ -82,7 +106,7 @@ class VcpController {
   const Mat36& K() const { return K_; }
   /// A_c - B_c K.
   Mat6 A_cl() const;
-  /// k_p in use.
+  /// k_p in use: gains().k_p when given, else k_p_factor x k_p_bound().
   double k_p() const { return k_p_; }
   /// max over the k_p_grid points of I_b of lambda_M(S(b)) / lambda_m(Q_c) (Lemma 2, Theorem 8).
   double k_p_bound() const { return k_p_bound_; }

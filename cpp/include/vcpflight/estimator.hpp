@@ -20,6 +20,7 @@
 
 #include <string>
 
+#include "vcpflight/fields.hpp"
 #include "vcpflight/sensors.hpp"
 #include "vcpflight/types.hpp"
 
@@ -36,6 +37,19 @@ struct AttitudeFilterParams {
   static AttitudeFilterParams matching(const GyroParams& gyro, const MocapParams& mocap);
   void validate() const;
   std::string repr() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("noise_density", &AttitudeFilterParams::noise_density, "gyro white noise density [rad/s/sqrt(Hz)], >= 0"),
+        field("bias_walk", &AttitudeFilterParams::bias_walk, "gyro bias random walk density [rad/s^2/sqrt(Hz)], >= 0"),
+        field("attitude_std", &AttitudeFilterParams::attitude_std, "motion capture attitude noise per axis [rad], > 0"),
+        field("initial_attitude_std", &AttitudeFilterParams::initial_attitude_std,
+              "prior attitude error std per axis [rad], > 0"),
+        field("initial_bias_std", &AttitudeFilterParams::initial_bias_std, "prior bias std per axis [rad/s], > 0"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(AttitudeFilterParams)
 };
 
 /// The multiplicative EKF on SO(3) with gyro-bias estimation. Allocation-free steps.
@@ -72,6 +86,17 @@ struct PositionFilterParams {
   double initial_velocity_std = 0.1;   ///< prior standard deviation [m/s], > 0
   void validate() const;
   std::string repr() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("accel_psd", &PositionFilterParams::accel_psd, "PSD of the unmodelled acceleration [m^2/s^3], > 0"),
+        field("position_std", &PositionFilterParams::position_std, "motion capture position noise per axis [m], > 0"),
+        field("initial_position_std", &PositionFilterParams::initial_position_std, "prior std [m], > 0"),
+        field("initial_velocity_std", &PositionFilterParams::initial_velocity_std, "prior std [m/s], > 0"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(PositionFilterParams)
 };
 
 /// Constant-velocity Kalman filter with a known acceleration input. Allocation-free steps.

@@ -15,6 +15,7 @@
 
 #include "vcpflight/dynamics.hpp"
 #include "vcpflight/estimator.hpp"
+#include "vcpflight/fields.hpp"
 #include "vcpflight/params.hpp"
 #include "vcpflight/sensors.hpp"
 #include "vcpflight/types.hpp"
@@ -39,6 +40,16 @@ struct WindOptions {
   /// start, peak (held) and end of a 1 - cos gust), ascending.
   std::vector<double> breakpoints(double t0, double t1) const;
   std::string repr() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {  // vcpflight::field: the member `field` hides it
+    return std::make_tuple(
+        vcpflight::field("field", &WindOptions::field, "mean + gust, any mode"),
+        vcpflight::field("turbulence", &WindOptions::turbulence, "sigma = 0: none; sigma > 0 needs mode sampled"),
+        vcpflight::field("seed", &WindOptions::seed, "turbulence seed"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(WindOptions)
 };
 
 /// What the controller sees. Needs ControlMode::Sampled when enabled.
@@ -56,6 +67,21 @@ struct SensingOptions {
   /// Throws InvalidArgument naming options.sensing.<field>.
   void validate() const;
   std::string repr() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("enabled", &SensingOptions::enabled, "False: the controller sees the true state (the paper)"),
+        field("mocap", &SensingOptions::mocap, "motion capture"), field("gyro", &SensingOptions::gyro, "rate gyro"),
+        field("estimator", &SensingOptions::estimator,
+              "True: the MEKF and PositionFilter fed by mocap + gyro; False: the newest frame, gyro sample and a "
+              "finite-difference v"),
+        field("attitude_filter", &SensingOptions::attitude_filter, "MEKF parameters"),
+        field("position_filter", &SensingOptions::position_filter, "position filter parameters"),
+        field("seed", &SensingOptions::seed, "sensor noise seed"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(SensingOptions)
 };
 
 /// A first-in first-out queue of fixed capacity over one allocation (grows, allocating, only

@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "vcpflight/fields.hpp"
 #include "vcpflight/types.hpp"
 
 namespace vcpflight {
@@ -41,6 +42,22 @@ struct VehicleParams {
   /// r_w = l e3, the wing centre of pressure in the body frame [m].
   Vec3 r_w() const;
   std::string repr() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("m", &VehicleParams::m, "total mass [kg], > 0"),
+        field("I_xx", &VehicleParams::I_xx, "moment of inertia about body x [kg m^2], > 0"),
+        field("I_yy", &VehicleParams::I_yy, "moment of inertia about body y [kg m^2], > 0"),
+        field("I_zz", &VehicleParams::I_zz, "moment of inertia about body z [kg m^2], > 0"),
+        field("l", &VehicleParams::l, "CoM to the wings' centre of pressure, r_w = l e3 [m], > 0"),
+        field("b_w", &VehicleParams::b_w, "stroke-averaged drag coefficient of Eq. (5) [N s/m], > 0"),
+        field("g", &VehicleParams::g, "gravitational acceleration [m/s^2], > 0"),
+        field("torque_bias", &VehicleParams::torque_bias,
+              "constant body torque offset of the plant (3,) [N m], finite"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(VehicleParams)
 };
 
 }  // namespace vcpflight

@@ -17,6 +17,7 @@
 #include <string>
 
 #include "vcpflight/controller.hpp"
+#include "vcpflight/fields.hpp"
 #include "vcpflight/types.hpp"
 
 namespace vcpflight {
@@ -41,6 +42,18 @@ struct RobustAdaptation {
   /// The modified rate of b_hat [N s/m / s] for the controller's Gamma and I_b, from f4 of (31)
   /// at the current state and the VCP error xi. Allocation-free.
   double b_hat_dot(const VcpController& controller, double b_hat, double f4, const Vec6& xi) const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("kind", &RobustAdaptation::kind, "none, dead_zone, sigma or e_mod"),
+        field("dead_zone", &RobustAdaptation::dead_zone, "d_0 [m], >= 0 (dead zone on |xi_1|)"),
+        field("sigma", &RobustAdaptation::sigma, "leakage rate [1/s], >= 0 (sigma-modification)"),
+        field("sigma_e", &RobustAdaptation::sigma_e, "leakage per metre of error [1/(m s)], >= 0 (e-modification)"),
+        field("b_0", &RobustAdaptation::b_0, "the drag value the leakage pulls towards [N s/m], > 0"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(RobustAdaptation)
 };
 
 }  // namespace vcpflight

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "vcpflight/dynamics.hpp"
+#include "vcpflight/fields.hpp"
 #include "vcpflight/types.hpp"
 
 namespace vcpflight {
@@ -51,6 +52,16 @@ struct MocapParams {
   double latency = 4e-3;         ///< time from sampling to delivery [s], >= 0
   void validate() const;
   std::string repr() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(field("rate", &MocapParams::rate, "sample rate [Hz], > 0"),
+                           field("position_std", &MocapParams::position_std, "position noise per coordinate [m], >= 0"),
+                           field("attitude_std", &MocapParams::attitude_std, "attitude noise per axis [rad], >= 0"),
+                           field("latency", &MocapParams::latency, "sampling to delivery [s], >= 0"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(MocapParams)
 };
 
 /// One motion capture frame.
@@ -98,6 +109,17 @@ struct GyroParams {
   double sample_std() const;
   /// Per-sample standard deviation of a bias step [rad/s].
   double bias_step_std() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("rate", &GyroParams::rate, "sample rate [Hz], > 0"),
+        field("noise_density", &GyroParams::noise_density, "white noise density [rad/s/sqrt(Hz)], >= 0"),
+        field("bias_walk", &GyroParams::bias_walk, "bias random walk density [rad/s^2/sqrt(Hz)], >= 0"),
+        field("bias0", &GyroParams::bias0, "bias at sample 0 (3,) [rad/s]"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(GyroParams)
 };
 
 /// A rate gyro: omega_m(k) = omega(t_k) + b_k + n_k, with b_{k+1} = b_k + w_k, n_k ~ N(0,

@@ -27,6 +27,7 @@
 #include "vcpflight/control_interface.hpp"
 #include "vcpflight/controller.hpp"
 #include "vcpflight/dynamics.hpp"
+#include "vcpflight/fields.hpp"
 #include "vcpflight/flight_conditions.hpp"
 #include "vcpflight/params.hpp"
 #include "vcpflight/robust_adaptation.hpp"
@@ -47,10 +48,12 @@ enum class ControllerKind {
 using PluginController =
     std::variant<GeometricController, CascadeController, AdaptiveCascadeController, ClfQpController, ControllerPtr>;
 
-/// CVODE's linear multistep family.
+/// The integrator: CVODE's linear multistep families, or ARKODE's explicit Runge-Kutta.
 enum class Method {
   Adams,  ///< Adams-Moulton with fixed-point iteration (non-stiff; the default)
   Bdf,    ///< BDF with Newton iteration and a dense difference-quotient Jacobian (stiff)
+  Erk,    ///< explicit Runge-Kutta, ARKODE ERKStep, Dormand-Prince 7-4-5 with ARKODE's defaults;
+          ///< non-stiff; cheaper restarts, for sampled mode (docs/performance.md)
 };
 
 /// How the controller is evaluated.
@@ -74,6 +77,17 @@ struct InputLimits {
   /// u clipped to the limits.
   Input apply(const Input& u) const;
   void validate() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("thrust_min", &InputLimits::thrust_min, "lower bound on T [m/s^2] (-inf: none)"),
+        field("thrust_max", &InputLimits::thrust_max, "upper bound on T [m/s^2], > thrust_min (inf: none)"),
+        field("torque_max", &InputLimits::torque_max, "bound on |tau_1|, |tau_2| [N m], > 0 (inf: none)"),
+        field("yaw_torque_max", &InputLimits::yaw_torque_max, "bound on |tau_3| [N m], > 0 (inf: none)"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(InputLimits)
 };
 
 /// Options of a simulation. SI units.
@@ -107,6 +121,37 @@ struct SimulationOptions {
   void validate() const;
   /// The output times these options ask for (output_times, or 0, dt, 2 dt, ..., t_final).
   std::vector<double> resolved_output_times() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("t_final", &SimulationOptions::t_final, "final time [s], > 0"),
+        field("output_dt", &SimulationOptions::output_dt,
+              "output spacing [s] when output_times is empty, > 0 (at most 1e7 outputs)"),
+        field("output_times", &SimulationOptions::output_times,
+              "explicit output times [s] in [0, t_final], strictly increasing (empty: every output_dt)"),
+        field("method", &SimulationOptions::method,
+              "the integrator: adams (CVODE, non-stiff, fixed-point), bdf (CVODE, Newton, dense) or erk "
+              "(ARKODE explicit Runge-Kutta, non-stiff, cheaper restarts for sampled mode)"),
+        field("rtol", &SimulationOptions::rtol, "relative tolerance, > 0"),
+        field("atol", &SimulationOptions::atol, "absolute tolerance on r [m], q, v [m/s], omega [rad/s], > 0"),
+        field("atol_b_hat", &SimulationOptions::atol_b_hat, "absolute tolerance on b_hat [N s/m], > 0"),
+        field("max_steps", &SimulationOptions::max_steps, "CVODE steps allowed between two outputs (or samples), > 0"),
+        field("max_step", &SimulationOptions::max_step, "largest step [s]: 0 (no limit) or >= 1e-12"),
+        field("mode", &SimulationOptions::mode,
+              "continuous, or sampled (zero-order hold at sample_rate, CVODE re-initialised each sample)"),
+        field("sample_rate", &SimulationOptions::sample_rate, "controller rate in sampled mode [Hz], > 0"),
+        field("divergence_limit", &SimulationOptions::divergence_limit,
+              "the run stops when |r| [m], |v| [m/s] or |omega| [rad/s] reaches this, > 0"),
+        field("limits", &SimulationOptions::limits, "actuator limits (default: none)"),
+        field("wind", &SimulationOptions::wind, "wind on the plant (default: still air)"),
+        field("sensing", &SimulationOptions::sensing,
+              "what the controller sees (default: the true state; enabled needs mode sampled)"),
+        field("adaptation", &SimulationOptions::adaptation,
+              "the modification of (31) (default: the paper's; another kind needs mode sampled)"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(SimulationOptions)
 };
 
 /// CVODE's counters and the wall time of a run.
@@ -123,31 +168,83 @@ struct SolverStats {
   double wall_time = 0.0;         ///< [s]
 };
 
-/// A simulated trajectory, one entry per output time, and how the run ended. On failure (a
-/// CVODE error, or divergence past options.divergence_limit) the vectors hold every output
-/// reached plus, last, the state where the run stopped.
-struct SimulationResult {
-  std::vector<double> t;         ///< [s]
-  std::vector<State> x;          ///< plant state (R an exact rotation)
-  std::vector<double> b_hat;     ///< drag estimate [N s/m] (the controller model's b_w for PFL; a plug-in's z(0))
-  std::vector<InternalState> z;  ///< the controller's internal state (b_hat alone for a VCP controller; m entries)
-  std::vector<Input> u;          ///< input in effect (T [m/s^2], tau [N m])
-  std::vector<Reference> ref;    ///< reference at t
-  std::vector<Vec6> xi;          ///< VCP error (eta1 - phi, eta2 - phi_dot) [m, m/s] (of Simulator::controller()'s VCP)
-  std::vector<double> V;         ///< Lyapunov function (23) with xi
-  std::vector<double> quaternion_norm;  ///< norm of the integrated quaternion before normalisation
-  /// The state estimate the controller used (held value at each output time); empty when
-  /// options.sensing is off.
-  std::vector<State> x_est;
-  /// The wind velocity at the vehicle at each output time [m/s] (world frame: mean + gust(t) +
-  /// the held turbulence sample); empty when options.wind is not active.
-  std::vector<Vec3> wind;
+/// How a run ended and what it cost; the part every kind of result shares.
+struct RunStatus {
   bool success = true;
   std::string message;    ///< "" on success, else what went wrong, with the time
   std::string flag_name;  ///< SUNDIALS' return flag name (e.g. CV_TOO_MUCH_WORK) on failure
   int flag = 0;           ///< SUNDIALS' return flag (0 on success)
-  double t_end = 0.0;     ///< the time reached [s]
+  double t_end = 0.0;     ///< the time reached [s] (the last output's)
   SolverStats stats;
+};
+
+/// A simulated trajectory as a struct of arrays: row i of every array is output i (row-major
+/// storage, so that a row is contiguous and NumPy sees each array without a copy). On failure
+/// (a CVODE error, or divergence past options.divergence_limit) the rows hold every output
+/// reached plus, last, the state where the run stopped. The recorder of Simulator::run sizes
+/// the arrays once and shrinks them at the end (no allocation per output).
+struct SimulationResult : RunStatus {
+  template <int C>
+  using Rows = Eigen::Matrix<double, Eigen::Dynamic, C, Eigen::RowMajor>;
+  using RowsX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  Eigen::VectorXd t;               ///< (n) [s]
+  Rows<3> r;                       ///< (n x 3) CoM position [m]
+  Rows<3> v;                       ///< (n x 3) CoM velocity [m/s]
+  Rows<3> omega;                   ///< (n x 3) body angular velocity [rad/s]
+  Rows<9> R;                       ///< (n x 9) attitude, each row R row-major (an exact rotation)
+  Eigen::VectorXd b_hat;           ///< (n) drag estimate [N s/m] (the controller model's b_w for PFL; a plug-in's z(0))
+  RowsX z;                         ///< (n x m) the controller's internal state (b_hat alone for a VCP controller)
+  Rows<4> u;                       ///< (n x 4) input in effect (T [m/s^2], tau [N m])
+  Rows<3> phi, phi_dot, phi_ddot;  ///< (n x 3) reference at t [m, m/s, m/s^2]
+  Rows<6> xi;         ///< (n x 6) VCP error (eta1 - phi, eta2 - phi_dot) [m, m/s] (of Simulator::controller()'s VCP)
+  Eigen::VectorXd V;  ///< (n) Lyapunov function (23) with xi
+  Eigen::VectorXd quaternion_norm;  ///< (n) norm of the integrated quaternion before normalisation
+  /// The state estimate the controller used (held value at each output time); 0 rows when
+  /// options.sensing is off.
+  Rows<3> r_est, v_est, omega_est;
+  Rows<9> R_est;
+  /// The wind velocity at the vehicle at each output time [m/s] (world frame: mean + gust(t) +
+  /// the held turbulence sample); 0 rows when options.wind is not active.
+  Rows<3> wind;
+
+  /// n, the number of outputs.
+  std::size_t size() const { return static_cast<std::size_t>(t.size()); }
+  bool empty() const { return t.size() == 0; }
+  /// Output i's plant state (i < size(), unchecked).
+  State state(std::size_t i) const;
+  Input input(std::size_t i) const;
+  Reference reference(std::size_t i) const;
+  InternalState internal_state(std::size_t i) const;
+  /// Output i's state estimate (only when the estimate arrays have rows).
+  State estimate(std::size_t i) const;
+  /// Output i's VCP error and wind (the rows as column vectors).
+  Vec6 xi_at(std::size_t i) const { return xi.row(static_cast<Eigen::Index>(i)).transpose(); }
+  Vec3 wind_at(std::size_t i) const { return wind.row(static_cast<Eigen::Index>(i)).transpose(); }
+};
+
+/// What the batch runner needs of a run, gathered on the fly by Simulator::run_digest's
+/// streaming summariser instead of recording every output: the extremes and the final output.
+struct RunDigest : RunStatus {
+  std::size_t n_outputs = 0;
+  double max_tilt = 0.0;  ///< largest tilt_angle(R) over the outputs [rad]
+  /// The settle rule of metrics.hpp on the tilt with the threshold given to run_digest: the
+  /// first output time after which tilt < threshold at every output, NaN when the last is not.
+  double settle_time = std::numeric_limits<double>::quiet_NaN();
+  double t_final = 0.0;          ///< the last output's time [s]
+  State x_final;                 ///< the last output's state
+  double b_hat_final = 0.0;      ///< the last output's b_hat (z(0))
+  Vec6 xi_final = Vec6::Zero();  ///< the last output's xi (of Simulator::controller()'s VCP)
+};
+
+/// The hybrid mode of the closed loop's right-hand side (Simulator::rhs): what the last m
+/// entries (the controller's internal state z) and the input follow. The plant's part is the
+/// same in every mode.
+enum class RhsMode {
+  Law,          ///< dz/dt and u of the law as it stands (the adaptive law (31) with its projection operator)
+  Free,         ///< continuous adaptive mode between events: d b_hat/dt = Gamma f4 (no projection)
+  PinnedLower,  ///< continuous adaptive mode with b_hat pinned at b_lower: d b_hat/dt = 0
+  PinnedUpper,  ///< pinned at b_upper: d b_hat/dt = 0
+  Hold,         ///< sampled mode: u held (the argument u_held), dz/dt = 0 (z changes at the samples)
 };
 
 /// Closed-loop simulation of a vehicle and a VCP controller following a reference.
@@ -178,11 +275,21 @@ class Simulator {
   /// reported in the result. Throws InvalidArgument for an invalid x0 or b_hat0. A given `seed`
   /// replaces options.sensing.seed by sample_seed(seed, 1) and options.wind.seed by
   /// sample_seed(seed, 2) (batch.hpp), so one master seed drives the noise and the turbulence.
-  SimulationResult run(const State& x0, double b_hat0, std::optional<std::uint64_t> seed = std::nullopt) const;
+  /// b_hat0 is required for the adaptive controller (InvalidArgument when not given).
+  SimulationResult run(const State& x0, std::optional<double> b_hat0 = std::nullopt,
+                       std::optional<std::uint64_t> seed = std::nullopt) const;
+  /// The same run with a streaming summariser in place of the recorder (no output is stored):
+  /// the batch runner's path. `settle_tilt` [rad] is the threshold of RunDigest::settle_time.
+  /// Its numbers equal those derived from run()'s result.
+  RunDigest run_digest(const State& x0, std::optional<double> b_hat0, double settle_tilt,
+                       std::optional<std::uint64_t> seed = std::nullopt) const;
 
-  /// The closed-loop right-hand side of continuous mode, dy/dt = f(t, y) (internal_dim() = 1
-  /// only: throws InvalidArgument otherwise).
-  Vector rhs(double t, const Vector& y) const;
+  /// The closed-loop right-hand side, dy/dt = f(t, y), in the hybrid mode `mode` (RhsMode): the
+  /// very function the integrator is handed (continuous mode: Law for PFL and plug-ins, Free or
+  /// Pinned* for the adaptive law between projection events; sampled mode: Hold with the held
+  /// u_held). The wind is options.wind's field without turbulence. internal_dim() = 1 only:
+  /// throws InvalidArgument otherwise.
+  Vector rhs(double t, const Vector& y, RhsMode mode = RhsMode::Law, const Input& u_held = Input::Zero()) const;
   /// m, the number of entries of the controller's internal state (1 for a VCP controller).
   int internal_dim() const;
   /// y from a state and an estimate (the quaternion with w >= 0).
@@ -207,6 +314,11 @@ class Simulator {
   AdaptiveOutput control(double t, const State& x, double b_hat) const;
 
  private:
+  // One run handing each output to `obs` (the recorder or the summariser, simulator.cpp) and the
+  // ending to `status`: the argument checks, then the loop compiled for this controller's law.
+  template <class Observer, class Status>
+  void simulate(const State& x0, std::optional<double> b_hat0, std::optional<std::uint64_t> seed, Observer& obs,
+                Status& status) const;
   // f(law) for the law of this simulator's controller: the one dispatch per run.
   template <class F>
   decltype(auto) with_law(F&& f) const;

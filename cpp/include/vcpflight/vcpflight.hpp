@@ -16,6 +16,7 @@
 #include "vcpflight/flight_conditions.hpp"
 #include "vcpflight/metrics.hpp"
 #include "vcpflight/params.hpp"
+#include "vcpflight/random.hpp"
 #include "vcpflight/riccati.hpp"
 #include "vcpflight/robust_adaptation.hpp"
 #include "vcpflight/scenarios.hpp"

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "vcpflight/dynamics.hpp"
+#include "vcpflight/fields.hpp"
 #include "vcpflight/params.hpp"
 #include "vcpflight/sensors.hpp"
 #include "vcpflight/types.hpp"
@@ -47,6 +48,17 @@ struct Gust {
   Vec3 at(double t) const;
   void validate() const;
   std::string repr() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(field("shape", &Gust::shape, "none, step or one_minus_cos"),
+                           field("amplitude", &Gust::amplitude, "peak gust velocity (3,) [m/s], world frame"),
+                           field("t_start", &Gust::t_start, "onset [s], finite"),
+                           field("duration", &Gust::duration, "1 - cos: time to reach the peak [s], > 0"),
+                           field("hold", &Gust::hold, "1 - cos: stay at the peak after t_start + duration"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(Gust)
 };
 
 /// Turbulence parameters. SI units.
@@ -58,6 +70,16 @@ struct TurbulenceParams {
   double correlation_time() const { return length_scale / airspeed; }
   void validate() const;
   std::string repr() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("sigma", &TurbulenceParams::sigma, "standard deviation per axis (3,) [m/s], >= 0 (0: none)"),
+        field("length_scale", &TurbulenceParams::length_scale, "L [m], > 0"),
+        field("airspeed", &TurbulenceParams::airspeed, "V [m/s], > 0: correlation time L / V"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(TurbulenceParams)
 };
 
 /// The turbulence velocity sampled every dt, reproducible from its seed: the sequence is the
@@ -92,6 +114,14 @@ struct WindField {
   Vec3 at(double t) const { return mean + gust.at(t); }
   void validate() const;
   std::string repr() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(field("mean", &WindField::mean, "constant wind (3,) [m/s], world frame"),
+                           field("gust", &WindField::gust, "discrete gust"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(WindField)
 };
 
 /// Eq. (5) in moving air: the air-relative velocity of the centre of pressure,

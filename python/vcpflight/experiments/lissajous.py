@@ -75,7 +75,7 @@ class LissajousConfig:
     read from :meth:`vcpflight.Scenario.paper`)."""
 
     k_c_values: Sequence[float] = (0.0, 3.0)  #: eigenvalue shifts k_c [1/s], one run each (the paper's two)
-    controller: str = _PAPER.kind  #: "adaptive" ((33) with (31)) or "pfl" ((33) with b_w known)
+    controller: str = _PAPER.kind.name  #: "adaptive" ((33) with (31)) or "pfl" ((33) with b_w known)
     plant: str = "robobee"  #: "robobee" or "fuller2014" (VehicleParams presets; the paper's is robobee)
     # reference (35)-(37)
     r_d: float = float(_PAPER.reference.amplitude[0])  #: amplitude [m]
@@ -106,8 +106,8 @@ class LissajousConfig:
     output_dt: float = _PAPER.options.output_dt  #: output spacing [s]
     rtol: float = _PAPER.options.rtol
     atol: float = _PAPER.options.atol
-    method: str = _PAPER.options.method  #: "adams" or "bdf"
-    mode: str = _PAPER.options.mode  #: "continuous" or "sampled"
+    method: str = _PAPER.options.method.name  #: "adams" or "bdf"
+    mode: str = _PAPER.options.mode.name  #: "continuous" or "sampled"
     sample_rate: float = _PAPER.options.sample_rate  #: controller rate in sampled mode [Hz]
     # actuator limits (none in the paper; the authors' code: T in [0, 40], |tau_1,2| <= 2e-6)
     thrust_min: float = _PAPER.options.limits.thrust_min  #: [m/s^2]

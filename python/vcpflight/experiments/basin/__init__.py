@@ -26,7 +26,7 @@ UPRIGHT if tilt < 1 deg, |xi| < 1e-3 and |(omega_1, omega_2)| < 0.1 rad/s; INVER
 tilt > 179 deg with the same |xi| and |omega_xy| bounds; FAILED if the simulator reported a
 failure (its message is kept); NOT_SETTLED otherwise. The settle time is the first output time
 after which the tilt stays below 1 deg (outputs every ``output_dt`` = 0.01 s). Distances are
-Eq. (8) to M_up and M_inv (:func:`vcpflight.regulation_set_distance`). Units: SI, angles in
+Eq. (8) to M_up and M_inv (:func:`vcpflight.analysis.regulation_set_distance`). Units: SI, angles in
 degrees where the column name ends in ``_deg`` (the unit of each column is in
 :data:`TABLE_COLUMNS`).
 

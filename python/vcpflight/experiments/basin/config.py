@@ -16,10 +16,10 @@ from ..._core import (
     BatchRunner,
     CascadeController,
     CascadeGains,
-    Gains,
     GeometricController,
     GeometricGains,
-    SimulationOptions,
+    OutcomeCriteria,
+    RegulationStudy,
 )
 from ..lissajous import PLANTS
 
@@ -31,6 +31,13 @@ BASELINES = {
     "cascade": (CascadeController, CascadeGains),
     "cascade_adaptive": (AdaptiveCascadeController, AdaptiveCascadeGains),
 }
+
+
+# The C++ study's defaults, which BasinConfig's own defaults are (one place for each value).
+_STUDY = RegulationStudy()
+_OPTIONS = _STUDY.options
+_CRITERIA = _STUDY.criteria
+_GAINS = _STUDY.gains
 
 
 @dataclass
@@ -48,31 +55,35 @@ class BasinConfig:
     #: "cascade_adaptive" (after Chirarattananon et al. 2014; its torque-offset estimates start at 0),
     #: each with its RoboBee gains for the study's plant (they regulate the CoM to phi0 - com_offset e3)
     controller: str = "adaptive"
-    seed: int = 0  #: master seed (>= 0)
-    t_final: float = 20.0  #: duration of each run [s]
-    v_max: float = 0.0  #: v(0) uniform in the ball |v| <= v_max [m/s]
-    omega_max: float = 0.0  #: omega(0) uniform in the ball |omega| <= omega_max [rad/s]
-    random_b_hat: bool = False  #: b_hat(0) uniform in I_b (adaptive); else b_hat0
+    seed: int = _STUDY.seed  #: master seed (>= 0)
+    t_final: float = _OPTIONS.t_final  #: duration of each run [s]
+    v_max: float = _STUDY.v_max  #: v(0) uniform in the ball |v| <= v_max [m/s]
+    omega_max: float = _STUDY.omega_max  #: omega(0) uniform in the ball |omega| <= omega_max [rad/s]
+    random_b_hat: bool = _STUDY.random_b_hat  #: b_hat(0) uniform in I_b (adaptive); else b_hat0
     b_hat0: float | None = None  #: fixed b_hat(0) [N s/m]; None: the lower end of I_b
     set_point: Sequence[float] = (0.0, 0.0, 0.0)  #: VCP set point phi0 [m]
     vcp_offset: Sequence[float] = (0.0, 0.0, 0.0)  #: eta1(0) - phi0 [m]
     plant: str = "robobee"  #: "robobee" or "fuller2014" (plant and controller model)
-    alpha: float = 3.0  #: VCP gain [-]
-    k_c: float = 0.0  #: eigenvalue shift [1/s]
-    Gamma: float = 0.3e-12  #: adaptation gain [kg^2] (0.3 in mg-m-s)
-    k_w: float = 0.45e-9  #: yaw damping [N m s]
+    alpha: float = _GAINS.alpha  #: VCP gain [-]
+    k_c: float = _GAINS.k_c  #: eigenvalue shift [1/s]
+    Gamma: float = _GAINS.Gamma  #: adaptation gain [kg^2] (0.3 in mg-m-s)
+    k_w: float = _GAINS.k_w  #: yaw damping [N m s]
     b_lower_factor: float = 0.4  #: I_b lower end as a multiple of the plant's b_w
     b_upper_factor: float = 4.0  #: I_b upper end as a multiple of the plant's b_w
-    output_dt: float = 0.01  #: output spacing [s]; settling is judged on this grid
-    rtol: float = 1e-6  #: CVODE relative tolerance
-    atol: float = 1e-9  #: CVODE absolute tolerance (SI state units)
-    method: str = "adams"  #: "adams" or "bdf"
-    max_steps: int = 100000  #: CVODE steps allowed between two outputs
-    upright_tilt_deg: float = 1.0  #: UPRIGHT: tilt(t_f) below this [deg]
-    inverted_tilt_deg: float = 179.0  #: INVERTED: tilt(t_f) above this [deg]
-    settle_tilt_deg: float = 1.0  #: settle time: tilt below this from then on [deg]
-    xi_tol: float = 1e-3  #: UPRIGHT/INVERTED: |xi(t_f)| below this [m, m/s]
-    omega_xy_tol: float = 0.1  #: UPRIGHT/INVERTED: |(omega_1, omega_2)(t_f)| below this [rad/s]
+    output_dt: float = _OPTIONS.output_dt  #: output spacing [s]; settling is judged on this grid
+    rtol: float = _OPTIONS.rtol  #: CVODE relative tolerance
+    atol: float = _OPTIONS.atol  #: CVODE absolute tolerance (SI state units)
+    method: str = _OPTIONS.method.name  #: "adams" or "bdf"
+    max_steps: int = _OPTIONS.max_steps  #: CVODE steps allowed between two outputs
+    upright_tilt_deg: float = math.degrees(_CRITERIA.upright_tilt)  #: UPRIGHT: tilt(t_f) below this [deg]
+    inverted_tilt_deg: float = math.degrees(_CRITERIA.inverted_tilt)  #: INVERTED: tilt(t_f) above this [deg]
+    settle_tilt_deg: float = math.degrees(
+        _CRITERIA.settle_tilt
+    )  #: settle time: tilt below this from then on [deg]
+    xi_tol: float = _CRITERIA.xi_tol  #: UPRIGHT/INVERTED: |xi(t_f)| below this [m, m/s]
+    omega_xy_tol: float = (
+        _CRITERIA.omega_xy_tol
+    )  #: UPRIGHT/INVERTED: |(omega_1, omega_2)(t_f)| below this [rad/s]
     threads: int = 0  #: local C++ threads (0: all cores); a Dask task uses one
     chunk_size: int = 250  #: sample indices per chunk (one progress step, one Dask task)
     extra: dict[str, Any] = field(default_factory=dict)  #: free-form notes saved with the results
@@ -119,11 +130,12 @@ class BasinConfig:
         controller, gains = BASELINES[self.controller]
         return controller(plant, gains.robobee(plant))
 
-    def runner(self) -> BatchRunner:
-        """The C++ batch runner of this study (validates every parameter)."""
+    def study(self) -> RegulationStudy:
+        """The C++ regulation study this configuration describes (validates every parameter; a
+        baseline's study has kind 'plugin': :meth:`runner` gives it the controller)."""
         self.validate()
         plant = PLANTS[self.plant]()
-        gains = Gains(
+        gains = _GAINS.replace(
             alpha=self.alpha,
             k_c=self.k_c,
             k_w=self.k_w,
@@ -131,7 +143,7 @@ class BasinConfig:
             b_lower=self.b_lower_factor * plant.b_w,
             b_upper=self.b_upper_factor * plant.b_w,
         )
-        options = SimulationOptions(
+        options = _OPTIONS.replace(
             t_final=self.t_final,
             output_dt=self.output_dt,
             rtol=self.rtol,
@@ -139,26 +151,33 @@ class BasinConfig:
             method=self.method,
             max_steps=self.max_steps,
         )
-        baseline = self.baseline()
-        return BatchRunner(
-            plant,
-            gains,
-            None if baseline else self.controller,
-            controller=baseline,
-            set_point=self.set_point,
-            vcp_offset=self.vcp_offset,
-            v_max=self.v_max,
-            omega_max=self.omega_max,
-            random_b_hat=self.random_b_hat,
-            b_hat0=self.b_hat0,
-            seed=self.seed,
-            options=options,
+        criteria = OutcomeCriteria(
             upright_tilt=math.radians(self.upright_tilt_deg),
             inverted_tilt=math.radians(self.inverted_tilt_deg),
             xi_tol=self.xi_tol,
             omega_xy_tol=self.omega_xy_tol,
             settle_tilt=math.radians(self.settle_tilt_deg),
         )
+        if self.b_hat0 is not None and not self.b_hat0 > 0:
+            raise ValueError(f"b_hat0 must be finite and > 0, got {self.b_hat0!r}")
+        return RegulationStudy(
+            plant=plant,
+            gains=gains,
+            kind="plugin" if self.controller in BASELINES else self.controller,
+            set_point=self.set_point,
+            vcp_offset=self.vcp_offset,
+            v_max=self.v_max,
+            omega_max=self.omega_max,
+            random_b_hat=self.random_b_hat,
+            b_hat0=0.0 if self.b_hat0 is None else self.b_hat0,
+            seed=self.seed,
+            options=options,
+            criteria=criteria,
+        )
+
+    def runner(self) -> BatchRunner:
+        """The C++ batch runner of this study (validates every parameter)."""
+        return BatchRunner(study=self.study(), controller=self.baseline())
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)

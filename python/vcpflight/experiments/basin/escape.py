@@ -8,7 +8,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..._core import EquilibriumSet, State, axis_angle, linearisation_eq29
+from ..._core import State, axis_angle
+from ...analysis import EquilibriumSet, linearisation_eq29
 from .columns import _table
 from .config import PLANTS, BasinConfig
 
@@ -65,7 +66,8 @@ def escape_fit(table: np.ndarray) -> dict[str, float]:
 def inverted_escape_rate(config: BasinConfig) -> float:
     """The positive eigenvalue lambda [1/s] of the linearisation (29) at M_inv, corrected (docs/errata.md,
     E1): x'' = -(b_w alpha / (m gamma)) x' + g / (l gamma) x, for the study's plant and alpha;
-    the largest real part of :func:`vcpflight.linearisation_eq29`'s eigenvalues."""
+    the largest real part of :func:`vcpflight.analysis.linearisation_eq29`'s eigenvalues (the study
+    builds no controller; for one, :func:`vcpflight.analysis.inverted_escape_rate`)."""
     p = PLANTS[config.plant]()
     lin = linearisation_eq29(p, config.alpha, config.k_w, EquilibriumSet.inverted, p.b_w)
     return float(np.max(lin.eigenvalues.real))

@@ -8,8 +8,282 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
+from . import analysis
 class NoStabilizingSolutionError(ValueError):
     pass
+class Method:
+    """
+    The integrator: CVODE's linear multistep families or ARKODE's explicit Runge-Kutta (or its name).
+
+    Members:
+
+      adams : Adams-Moulton with fixed-point iteration (non-stiff; the default)
+
+      bdf : BDF with Newton iteration and a dense difference-quotient Jacobian (stiff)
+
+      erk : explicit Runge-Kutta, ARKODE ERKStep, Dormand-Prince 7-4-5 (non-stiff; cheaper restarts, for sampled mode)
+    """
+    __members__: typing.ClassVar[dict[str, Method]]
+    adams: typing.ClassVar[Method]
+    bdf: typing.ClassVar[Method]
+    erk: typing.ClassVar[Method]
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    @typing.overload
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @typing.overload
+    def __init__(self, name: str) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __ne__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class ControlMode:
+    """
+    How the controller is evaluated (or its name).
+
+    Members:
+
+      continuous : the control law inside the right-hand side
+
+      sampled : zero-order hold at sample_rate, CVODE re-initialised at each sample
+    """
+    __members__: typing.ClassVar[dict[str, ControlMode]]
+    continuous: typing.ClassVar[ControlMode]
+    sampled: typing.ClassVar[ControlMode]
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    @typing.overload
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @typing.overload
+    def __init__(self, name: str) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __ne__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class ControllerKind:
+    """
+    Which control law closes the loop (or its name).
+
+    Members:
+
+      pfl : Eq. (15) (and (33)) with the controller model's b_w
+
+      adaptive : Eq. (30)/(33) with the adaptation law (31) and projection onto I_b
+
+      plugin : a plug-in controller (a baseline or a user controller)
+    """
+    __members__: typing.ClassVar[dict[str, ControllerKind]]
+    adaptive: typing.ClassVar[ControllerKind]
+    pfl: typing.ClassVar[ControllerKind]
+    plugin: typing.ClassVar[ControllerKind]
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    @typing.overload
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @typing.overload
+    def __init__(self, name: str) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __ne__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class GustShape:
+    """
+    The shape of a discrete gust (or its name).
+
+    Members:
+
+      none : no gust
+
+      step : v = amplitude for t >= t_start
+
+      one_minus_cos : v = amplitude (1 - cos(pi (t - t_start) / duration)) / 2 over [t_start, t_start + duration]
+    """
+    __members__: typing.ClassVar[dict[str, GustShape]]
+    none: typing.ClassVar[GustShape]
+    one_minus_cos: typing.ClassVar[GustShape]
+    step: typing.ClassVar[GustShape]
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    @typing.overload
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @typing.overload
+    def __init__(self, name: str) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __ne__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class AdaptationModification:
+    """
+    Which modification of (31) (or its name).
+
+    Members:
+
+      none : (31) as in the paper
+
+      dead_zone : no adaptation while |xi_1| <= dead_zone
+
+      sigma : leakage sigma (b_hat - b_0)
+
+      e_mod : leakage sigma_e |xi_1| (b_hat - b_0)
+    """
+    __members__: typing.ClassVar[dict[str, AdaptationModification]]
+    dead_zone: typing.ClassVar[AdaptationModification]
+    e_mod: typing.ClassVar[AdaptationModification]
+    none: typing.ClassVar[AdaptationModification]
+    sigma: typing.ClassVar[AdaptationModification]
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    @typing.overload
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @typing.overload
+    def __init__(self, name: str) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __ne__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class StateSampling:
+    """
+    What state the flapping controller reads at an update (or its name).
+
+    Members:
+
+      instant : x(t_k), the instantaneous state at stroke reversal
+
+      stroke_mean : the mean of the state over the last update interval, advanced half an interval
+    """
+    __members__: typing.ClassVar[dict[str, StateSampling]]
+    instant: typing.ClassVar[StateSampling]
+    stroke_mean: typing.ClassVar[StateSampling]
+    def __eq__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    @typing.overload
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @typing.overload
+    def __init__(self, name: str) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    def __ne__(self, other: typing.Any) -> typing.Any:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
 class VehicleParams:
     """
     Physical parameters of the vehicle, SI units (immutable; use replace()).
@@ -17,6 +291,7 @@ class VehicleParams:
     Defaults: the Harvard RoboBee of the paper's section 7.2, from the authors' code
     (pathyun/robobee) converted to SI, b_w from Fuller et al. (2014).
     """
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
     @staticmethod
     def fuller2014() -> VehicleParams:
         """
@@ -27,21 +302,28 @@ class VehicleParams:
         """
         The RoboBee of the paper (the defaults).
         """
-    def __getstate__(self) -> tuple[float, float, float, float, float, float, float, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]]:
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
         ...
     def __init__(self, *, m: typing.SupportsFloat | typing.SupportsIndex = 8.1e-05, I_xx: typing.SupportsFloat | typing.SupportsIndex = 1.42e-09, I_yy: typing.SupportsFloat | typing.SupportsIndex = 1.34e-09, I_zz: typing.SupportsFloat | typing.SupportsIndex = 4.5e-10, l: typing.SupportsFloat | typing.SupportsIndex = 0.009, b_w: typing.SupportsFloat | typing.SupportsIndex = 0.0002, g: typing.SupportsFloat | typing.SupportsIndex = 9.81, torque_bias: numpy.typing.ArrayLike | None = None) -> None:
         """
-        m [kg], I_xx, I_yy, I_zz [kg m^2], l [m] (r_w = l e3), b_w [N s/m], g [m/s^2]; all finite and > 0;
-        torque_bias (3,) [N m]: a constant body torque added to the input in (6) (default 0; the
-        manufacturing offsets the adaptive cascade estimates; a controller's model ignores it).
+        m: total mass [kg], > 0
+        I_xx: moment of inertia about body x [kg m^2], > 0
+        I_yy: moment of inertia about body y [kg m^2], > 0
+        I_zz: moment of inertia about body z [kg m^2], > 0
+        l: CoM to the wings' centre of pressure, r_w = l e3 [m], > 0
+        b_w: stroke-averaged drag coefficient of Eq. (5) [N s/m], > 0
+        g: gravitational acceleration [m/s^2], > 0
+        torque_bias: constant body torque offset of the plant (3,) [N m], finite (None: the default)
         """
     def __repr__(self) -> str:
         ...
-    def __setstate__(self, arg0: tuple) -> None:
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def replace(self, **kwargs) -> VehicleParams:
         """
-        A copy with the given fields changed (validated).
+        A copy with the given fields changed (converted as by the constructor, then validated).
         """
     def validate(self) -> None:
         """
@@ -50,27 +332,27 @@ class VehicleParams:
     @property
     def I_xx(self) -> float:
         """
-        moment of inertia about body x [kg m^2]
+        moment of inertia about body x [kg m^2], > 0
         """
     @property
     def I_yy(self) -> float:
         """
-        moment of inertia about body y [kg m^2]
+        moment of inertia about body y [kg m^2], > 0
         """
     @property
     def I_zz(self) -> float:
         """
-        moment of inertia about body z [kg m^2]
+        moment of inertia about body z [kg m^2], > 0
         """
     @property
     def b_w(self) -> float:
         """
-        stroke-averaged drag coefficient [N s/m]
+        stroke-averaged drag coefficient of Eq. (5) [N s/m], > 0
         """
     @property
     def g(self) -> float:
         """
-        gravitational acceleration [m/s^2]
+        gravitational acceleration [m/s^2], > 0
         """
     @property
     def inertia(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
@@ -80,12 +362,12 @@ class VehicleParams:
     @property
     def l(self) -> float:
         """
-        CoM to the wings' centre of pressure [m]
+        CoM to the wings' centre of pressure, r_w = l e3 [m], > 0
         """
     @property
     def m(self) -> float:
         """
-        mass [kg]
+        total mass [kg], > 0
         """
     @property
     def r_w(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
@@ -95,7 +377,7 @@ class VehicleParams:
     @property
     def torque_bias(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
-        constant body torque offset of the plant [N m] (3,)
+        constant body torque offset of the plant (3,) [N m], finite
         """
 class State:
     """
@@ -320,32 +602,46 @@ class Gains:
     Every gain of the VCP controllers (SI units; immutable, use replace()). Defaults: the
     paper's section 7.2 with k_c = 0. Gamma is in kg^2: the paper's 0.3 (mg-m-s) is 0.3e-12.
     """
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
     @staticmethod
     def paper(k_c: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> Gains:
         """
         The paper's gains (section 7.2) with this k_c.
         """
-    def __getstate__(self) -> tuple[float, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 6]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"], float, float, float, float, float, float, float, int, bool]:
+    def __eq__(self, other: typing.Any) -> bool:
         ...
-    def __init__(self, *, alpha: typing.SupportsFloat | typing.SupportsIndex = 3.0, Q_c: numpy.typing.ArrayLike | None = None, R_c: numpy.typing.ArrayLike | None = None, k_c: typing.SupportsFloat | typing.SupportsIndex = 0.0, k_w: typing.SupportsFloat | typing.SupportsIndex = 4.5e-10, Gamma: typing.SupportsFloat | typing.SupportsIndex = 3e-13, b_lower: typing.SupportsFloat | typing.SupportsIndex = 8e-05, b_upper: typing.SupportsFloat | typing.SupportsIndex = 0.0008, k_p: typing.SupportsFloat | typing.SupportsIndex = 0.0, k_p_factor: typing.SupportsFloat | typing.SupportsIndex = 1.01, k_p_grid: typing.SupportsInt | typing.SupportsIndex = 1001, allow_k_p_below_bound: bool = False) -> None:
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, alpha: typing.SupportsFloat | typing.SupportsIndex = 3.0, Q_c: numpy.typing.ArrayLike | None = None, R_c: numpy.typing.ArrayLike | None = None, k_c: typing.SupportsFloat | typing.SupportsIndex = 0.0, k_w: typing.SupportsFloat | typing.SupportsIndex = 4.5e-10, Gamma: typing.SupportsFloat | typing.SupportsIndex = 3e-13, b_lower: typing.SupportsFloat | typing.SupportsIndex = 8e-05, b_upper: typing.SupportsFloat | typing.SupportsIndex = 0.0008, k_p: typing.SupportsFloat | typing.SupportsIndex | None = None, k_p_factor: typing.SupportsFloat | typing.SupportsIndex = 1.01, k_p_grid: typing.SupportsInt | typing.SupportsIndex = 1001, allow_k_p_below_bound: bool = False) -> None:
         """
-        alpha [-] > 0; Q_c (6x6), R_c (3x3) symmetric positive definite (None: the paper's);
-        k_c [1/s] >= 0; k_w [N m s] >= 0; Gamma [kg^2] > 0; I_b = [b_lower, b_upper] [N s/m];
-        k_p > 0, or 0 for k_p_factor x the Lemma 2 bound maximised over I_b on k_p_grid points.
+        alpha: VCP placement: the VCP is gamma = 1 + alpha times r_w above the CoM [-], > 0
+        Q_c: LQR state weight (6 x 6), symmetric positive definite (None: the default)
+        R_c: LQR input weight (3 x 3), symmetric positive definite (None: the default)
+        k_c: eigenvalue shift of section 7.1 [1/s], >= 0
+        k_w: yaw damping, tau_3 = -k_w omega_3 [N m s], >= 0
+        Gamma: adaptation gain of (31) [kg^2], > 0 (the paper's 0.3 mg-m-s is 0.3e-12)
+        b_lower: lower end of I_b [N s/m]
+        b_upper: upper end of I_b [N s/m]
+        k_p: k_p of (24), (26) > 0; 0 (not given): k_p_factor x the Lemma 2 bound over I_b
+        k_p_factor: safety factor on the Lemma 2 bound when k_p is not given, > 1
+        k_p_grid: grid points for the maximum over I_b, >= 2
+        allow_k_p_below_bound: accept an explicit k_p at or below the bound (for studies)
         """
     def __repr__(self) -> str:
         ...
-    def __setstate__(self, arg0: tuple) -> None:
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def replace(self, **kwargs) -> Gains:
         """
-        A copy with the given fields changed (validated).
+        A copy with the given fields changed (converted as by the constructor, then validated).
         """
     def validate(self) -> None:
         ...
     @property
     def Gamma(self) -> float:
-        ...
+        """
+        adaptation gain of (31) [kg^2], > 0 (the paper's 0.3 mg-m-s is 0.3e-12)
+        """
     @property
     def I_b(self) -> tuple[float, float]:
         """
@@ -353,37 +649,59 @@ class Gains:
         """
     @property
     def Q_c(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 6]"]:
-        ...
+        """
+        LQR state weight (6 x 6), symmetric positive definite
+        """
     @property
     def R_c(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
-        ...
+        """
+        LQR input weight (3 x 3), symmetric positive definite
+        """
     @property
     def allow_k_p_below_bound(self) -> bool:
-        ...
+        """
+        accept an explicit k_p at or below the bound (for studies)
+        """
     @property
     def alpha(self) -> float:
-        ...
+        """
+        VCP placement: the VCP is gamma = 1 + alpha times r_w above the CoM [-], > 0
+        """
     @property
     def b_lower(self) -> float:
-        ...
+        """
+        lower end of I_b [N s/m]
+        """
     @property
     def b_upper(self) -> float:
-        ...
+        """
+        upper end of I_b [N s/m]
+        """
     @property
     def k_c(self) -> float:
-        ...
+        """
+        eigenvalue shift of section 7.1 [1/s], >= 0
+        """
     @property
-    def k_p(self) -> float:
-        ...
+    def k_p(self) -> float | None:
+        """
+        k_p of (24), (26) > 0; 0 (not given): k_p_factor x the Lemma 2 bound over I_b
+        """
     @property
     def k_p_factor(self) -> float:
-        ...
+        """
+        safety factor on the Lemma 2 bound when k_p is not given, > 1
+        """
     @property
     def k_p_grid(self) -> int:
-        ...
+        """
+        grid points for the maximum over I_b, >= 2
+        """
     @property
     def k_w(self) -> float:
-        ...
+        """
+        yaw damping, tau_3 = -k_w omega_3 [N m s], >= 0
+        """
 class Reference:
     """
     phi(t), phi_dot(t), phi_ddot(t) of the VCP reference at one time [m, m/s, m/s^2].
@@ -494,24 +812,46 @@ class MocapParams:
     """
     Motion capture: rate [Hz], position_std [m], attitude_std [rad] per axis, latency [s].
     """
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
     def __init__(self, *, rate: typing.SupportsFloat | typing.SupportsIndex = 500.0, position_std: typing.SupportsFloat | typing.SupportsIndex = 0.0001, attitude_std: typing.SupportsFloat | typing.SupportsIndex = 0.0035, latency: typing.SupportsFloat | typing.SupportsIndex = 0.004) -> None:
-        ...
-    def __reduce__(self) -> tuple[typing.Any, tuple]:
-        ...
+        """
+        rate: sample rate [Hz], > 0
+        position_std: position noise per coordinate [m], >= 0
+        attitude_std: attitude noise per axis [rad], >= 0
+        latency: sampling to delivery [s], >= 0
+        """
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def replace(self, **kwargs) -> MocapParams:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def attitude_std(self) -> float:
-        ...
+        """
+        attitude noise per axis [rad], >= 0
+        """
     @property
     def latency(self) -> float:
-        ...
+        """
+        sampling to delivery [s], >= 0
+        """
     @property
     def position_std(self) -> float:
-        ...
+        """
+        position noise per coordinate [m], >= 0
+        """
     @property
     def rate(self) -> float:
-        ...
+        """
+        sample rate [Hz], > 0
+        """
 class MocapMeasurement:
     """
     One motion capture frame: index, t_sample, t_available [s], r [m], R.
@@ -562,27 +902,49 @@ class GyroParams:
     """
     Rate gyro: rate [Hz], noise_density [rad/s/sqrt(Hz)], bias_walk [rad/s^2/sqrt(Hz)], bias0 [rad/s].
     """
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
     def __init__(self, *, rate: typing.SupportsFloat | typing.SupportsIndex = 1000.0, noise_density: typing.SupportsFloat | typing.SupportsIndex = 0.00024, bias_walk: typing.SupportsFloat | typing.SupportsIndex = 0.0001, bias0: numpy.typing.ArrayLike | None = None) -> None:
-        ...
-    def __reduce__(self) -> tuple[typing.Any, tuple]:
-        ...
+        """
+        rate: sample rate [Hz], > 0
+        noise_density: white noise density [rad/s/sqrt(Hz)], >= 0
+        bias_walk: bias random walk density [rad/s^2/sqrt(Hz)], >= 0
+        bias0: bias at sample 0 (3,) [rad/s] (None: the default)
+        """
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def replace(self, **kwargs) -> GyroParams:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def bias0(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        bias at sample 0 (3,) [rad/s]
+        """
     @property
     def bias_step_std(self) -> float:
         ...
     @property
     def bias_walk(self) -> float:
-        ...
+        """
+        bias random walk density [rad/s^2/sqrt(Hz)], >= 0
+        """
     @property
     def noise_density(self) -> float:
-        ...
+        """
+        white noise density [rad/s/sqrt(Hz)], >= 0
+        """
     @property
     def rate(self) -> float:
-        ...
+        """
+        sample rate [Hz], > 0
+        """
     @property
     def sample_std(self) -> float:
         ...
@@ -608,30 +970,55 @@ class AttitudeFilterParams:
     """
     MEKF noise: gyro noise_density, bias_walk, mocap attitude_std, priors (SI).
     """
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
     @staticmethod
     def matching(gyro: GyroParams, mocap: MocapParams) -> AttitudeFilterParams:
         ...
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
     def __init__(self, *, noise_density: typing.SupportsFloat | typing.SupportsIndex = 0.00024, bias_walk: typing.SupportsFloat | typing.SupportsIndex = 0.0001, attitude_std: typing.SupportsFloat | typing.SupportsIndex = 0.0035, initial_attitude_std: typing.SupportsFloat | typing.SupportsIndex = 0.1, initial_bias_std: typing.SupportsFloat | typing.SupportsIndex = 0.01) -> None:
-        ...
-    def __reduce__(self) -> tuple[typing.Any, tuple]:
-        ...
+        """
+        noise_density: gyro white noise density [rad/s/sqrt(Hz)], >= 0
+        bias_walk: gyro bias random walk density [rad/s^2/sqrt(Hz)], >= 0
+        attitude_std: motion capture attitude noise per axis [rad], > 0
+        initial_attitude_std: prior attitude error std per axis [rad], > 0
+        initial_bias_std: prior bias std per axis [rad/s], > 0
+        """
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def replace(self, **kwargs) -> AttitudeFilterParams:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def attitude_std(self) -> float:
-        ...
+        """
+        motion capture attitude noise per axis [rad], > 0
+        """
     @property
     def bias_walk(self) -> float:
-        ...
+        """
+        gyro bias random walk density [rad/s^2/sqrt(Hz)], >= 0
+        """
     @property
     def initial_attitude_std(self) -> float:
-        ...
+        """
+        prior attitude error std per axis [rad], > 0
+        """
     @property
     def initial_bias_std(self) -> float:
-        ...
+        """
+        prior bias std per axis [rad/s], > 0
+        """
     @property
     def noise_density(self) -> float:
-        ...
+        """
+        gyro white noise density [rad/s/sqrt(Hz)], >= 0
+        """
 class AttitudeFilter:
     """
     Multiplicative EKF on SO(3) with gyro bias (6 error states).
@@ -659,24 +1046,46 @@ class PositionFilterParams:
     """
     Position KF: accel_psd [m^2/s^3], position_std [m], priors [m, m/s].
     """
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
     def __init__(self, *, accel_psd: typing.SupportsFloat | typing.SupportsIndex = 1.0, position_std: typing.SupportsFloat | typing.SupportsIndex = 0.0001, initial_position_std: typing.SupportsFloat | typing.SupportsIndex = 0.01, initial_velocity_std: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> None:
-        ...
-    def __reduce__(self) -> tuple[typing.Any, tuple]:
-        ...
+        """
+        accel_psd: PSD of the unmodelled acceleration [m^2/s^3], > 0
+        position_std: motion capture position noise per axis [m], > 0
+        initial_position_std: prior std [m], > 0
+        initial_velocity_std: prior std [m/s], > 0
+        """
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def replace(self, **kwargs) -> PositionFilterParams:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def accel_psd(self) -> float:
-        ...
+        """
+        PSD of the unmodelled acceleration [m^2/s^3], > 0
+        """
     @property
     def initial_position_std(self) -> float:
-        ...
+        """
+        prior std [m], > 0
+        """
     @property
     def initial_velocity_std(self) -> float:
-        ...
+        """
+        prior std [m/s], > 0
+        """
     @property
     def position_std(self) -> float:
-        ...
+        """
+        motion capture position noise per axis [m], > 0
+        """
 class PositionFilter:
     """
     Constant-velocity Kalman filter with a known acceleration input.
@@ -705,53 +1114,97 @@ class Gust:
     A discrete gust: shape 'none', 'step' or 'one_minus_cos', amplitude [m/s], t_start,
     duration [s] (time to the peak), hold.
     """
-    def __init__(self, *, shape: str = 'none', amplitude: numpy.typing.ArrayLike | None = None, t_start: typing.SupportsFloat | typing.SupportsIndex = 0.0, duration: typing.SupportsFloat | typing.SupportsIndex = 0.1, hold: bool = False) -> None:
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
         ...
-    def __reduce__(self) -> tuple[typing.Any, tuple]:
+    def __getstate__(self) -> dict:
         ...
+    def __init__(self, *, shape: GustShape | str = ..., amplitude: numpy.typing.ArrayLike | None = None, t_start: typing.SupportsFloat | typing.SupportsIndex = 0.0, duration: typing.SupportsFloat | typing.SupportsIndex = 0.1, hold: bool = False) -> None:
+        """
+        shape: none, step or one_minus_cos
+        amplitude: peak gust velocity (3,) [m/s], world frame (None: the default)
+        t_start: onset [s], finite
+        duration: 1 - cos: time to reach the peak [s], > 0
+        hold: 1 - cos: stay at the peak after t_start + duration
+        """
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def at(self, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         The gust velocity [m/s] at t [s].
         """
+    def replace(self, **kwargs) -> Gust:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def amplitude(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        peak gust velocity (3,) [m/s], world frame
+        """
     @property
     def duration(self) -> float:
-        ...
+        """
+        1 - cos: time to reach the peak [s], > 0
+        """
     @property
     def hold(self) -> bool:
-        ...
+        """
+        1 - cos: stay at the peak after t_start + duration
+        """
     @property
-    def shape(self) -> str:
-        ...
+    def shape(self) -> GustShape:
+        """
+        none, step or one_minus_cos
+        """
     @property
     def t_start(self) -> float:
-        ...
+        """
+        onset [s], finite
+        """
 class TurbulenceParams:
     """
     Turbulence: sigma per axis [m/s], length_scale L [m], airspeed V [m/s] (tau = L / V).
     """
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
+        ...
     def __init__(self, *, sigma: numpy.typing.ArrayLike | None = None, length_scale: typing.SupportsFloat | typing.SupportsIndex = 1.0, airspeed: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
-        ...
-    def __reduce__(self) -> tuple[typing.Any, tuple]:
-        ...
+        """
+        sigma: standard deviation per axis (3,) [m/s], >= 0 (0: none) (None: the default)
+        length_scale: L [m], > 0
+        airspeed: V [m/s], > 0: correlation time L / V
+        """
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def replace(self, **kwargs) -> TurbulenceParams:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def airspeed(self) -> float:
-        ...
+        """
+        V [m/s], > 0: correlation time L / V
+        """
     @property
     def correlation_time(self) -> float:
         ...
     @property
     def length_scale(self) -> float:
-        ...
+        """
+        L [m], > 0
+        """
     @property
     def sigma(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        standard deviation per axis (3,) [m/s], >= 0 (0: none)
+        """
 class Turbulence:
     """
     Ornstein-Uhlenbeck (first-order Dryden) turbulence sampled exactly every dt [s].
@@ -778,52 +1231,93 @@ class WindField:
     """
     Mean wind [m/s] plus a Gust.
     """
-    def __init__(self, *, mean: numpy.typing.ArrayLike | None = None, gust: Gust | None = None) -> None:
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
         ...
-    def __reduce__(self) -> tuple[typing.Any, tuple]:
+    def __getstate__(self) -> dict:
         ...
+    def __init__(self, *, mean: numpy.typing.ArrayLike | None = None, gust: Gust = ...) -> None:
+        """
+        mean: constant wind (3,) [m/s], world frame (None: the default)
+        gust: discrete gust (None: the default)
+        """
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def at(self, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         mean + gust(t) [m/s].
         """
+    def replace(self, **kwargs) -> WindField:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def gust(self) -> Gust:
-        ...
+        """
+        discrete gust
+        """
     @property
     def mean(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        constant wind (3,) [m/s], world frame
+        """
 class RobustAdaptation:
     """
     A robust modification of (31): kind 'none', 'dead_zone' (d_0 = dead_zone [m] on |xi_1|),
     'sigma' (leakage sigma [1/s]) or 'e_mod' (leakage sigma_e [1/(m s)] x |xi_1|) towards b_0 [N s/m].
     """
-    def __init__(self, *, kind: str = 'none', dead_zone: typing.SupportsFloat | typing.SupportsIndex = 0.001, sigma: typing.SupportsFloat | typing.SupportsIndex = 0.5, sigma_e: typing.SupportsFloat | typing.SupportsIndex = 100.0, b_0: typing.SupportsFloat | typing.SupportsIndex = 0.0002) -> None:
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
         ...
-    def __reduce__(self) -> tuple[typing.Any, tuple]:
+    def __getstate__(self) -> dict:
         ...
+    def __init__(self, *, kind: AdaptationModification | str = ..., dead_zone: typing.SupportsFloat | typing.SupportsIndex = 0.001, sigma: typing.SupportsFloat | typing.SupportsIndex = 0.5, sigma_e: typing.SupportsFloat | typing.SupportsIndex = 100.0, b_0: typing.SupportsFloat | typing.SupportsIndex = 0.0002) -> None:
+        """
+        kind: none, dead_zone, sigma or e_mod
+        dead_zone: d_0 [m], >= 0 (dead zone on |xi_1|)
+        sigma: leakage rate [1/s], >= 0 (sigma-modification)
+        sigma_e: leakage per metre of error [1/(m s)], >= 0 (e-modification)
+        b_0: the drag value the leakage pulls towards [N s/m], > 0
+        """
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def b_hat_dot(self, controller: VcpController, b_hat: typing.SupportsFloat | typing.SupportsIndex, f4: typing.SupportsFloat | typing.SupportsIndex, xi: numpy.typing.ArrayLike) -> float:
         """
         The modified rate of b_hat [N s/m / s] with the projection of (31).
         """
+    def replace(self, **kwargs) -> RobustAdaptation:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def b_0(self) -> float:
-        ...
+        """
+        the drag value the leakage pulls towards [N s/m], > 0
+        """
     @property
     def dead_zone(self) -> float:
-        ...
+        """
+        d_0 [m], >= 0 (dead zone on |xi_1|)
+        """
     @property
-    def kind(self) -> str:
-        ...
+    def kind(self) -> AdaptationModification:
+        """
+        none, dead_zone, sigma or e_mod
+        """
     @property
     def sigma(self) -> float:
-        ...
+        """
+        leakage rate [1/s], >= 0 (sigma-modification)
+        """
     @property
     def sigma_e(self) -> float:
-        ...
+        """
+        leakage per metre of error [1/(m s)], >= 0 (e-modification)
+        """
 class WindOptions:
     """
     Wind acting on the plant: the drag of Eq. (5) on the air-relative velocity of the centre of
@@ -831,11 +1325,20 @@ class WindOptions:
     mode); turbulence: TurbulenceParams (sigma = 0: none; sigma > 0 needs mode 'sampled': sampled
     exactly at the controller rate, held over each sample); seed: the turbulence seed.
     """
-    def __init__(self, *, field: WindField | None = None, turbulence: TurbulenceParams | None = None, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
         ...
-    def __reduce__(self) -> tuple[typing.Any, tuple]:
+    def __getstate__(self) -> dict:
         ...
+    def __init__(self, *, field: WindField = ..., turbulence: TurbulenceParams = ..., seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        """
+        field: mean + gust, any mode (None: the default)
+        turbulence: sigma = 0: none; sigma > 0 needs mode sampled (None: the default)
+        seed: turbulence seed
+        """
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def active(self) -> bool:
         """
@@ -847,7 +1350,7 @@ class WindOptions:
         """
     def replace(self, **kwargs) -> WindOptions:
         """
-        A copy with the given fields changed (validated).
+        A copy with the given fields changed (converted as by the constructor, then validated).
         """
     def turbulent(self) -> bool:
         """
@@ -855,13 +1358,19 @@ class WindOptions:
         """
     @property
     def field(self) -> WindField:
-        ...
+        """
+        mean + gust, any mode
+        """
     @property
     def seed(self) -> int:
-        ...
+        """
+        turbulence seed
+        """
     @property
     def turbulence(self) -> TurbulenceParams:
-        ...
+        """
+        sigma = 0: none; sigma > 0 needs mode sampled
+        """
 class SensingOptions:
     """
     What the controller sees (needs mode 'sampled' when enabled). enabled = False: the true
@@ -870,37 +1379,64 @@ class SensingOptions:
     time and predicted to the controller's; False: the newest delivered frame's r, R, the newest
     gyro sample as omega and v by finite difference of the two newest frames. seed: sensor noise.
     """
-    def __init__(self, *, enabled: bool = False, mocap: MocapParams | None = None, gyro: GyroParams | None = None, estimator: bool = True, attitude_filter: AttitudeFilterParams | None = None, position_filter: PositionFilterParams | None = None, seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
         ...
-    def __reduce__(self) -> tuple[typing.Any, tuple]:
+    def __getstate__(self) -> dict:
         ...
+    def __init__(self, *, enabled: bool = False, mocap: MocapParams = ..., gyro: GyroParams = ..., estimator: bool = True, attitude_filter: AttitudeFilterParams = ..., position_filter: PositionFilterParams = ..., seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        """
+        enabled: False: the controller sees the true state (the paper)
+        mocap: motion capture (None: the default)
+        gyro: rate gyro (None: the default)
+        estimator: True: the MEKF and PositionFilter fed by mocap + gyro; False: the newest frame, gyro sample and a finite-difference v
+        attitude_filter: MEKF parameters (None: the default)
+        position_filter: position filter parameters (None: the default)
+        seed: sensor noise seed
+        """
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def replace(self, **kwargs) -> SensingOptions:
         """
-        A copy with the given fields changed (validated).
+        A copy with the given fields changed (converted as by the constructor, then validated).
         """
     @property
     def attitude_filter(self) -> AttitudeFilterParams:
-        ...
+        """
+        MEKF parameters
+        """
     @property
     def enabled(self) -> bool:
-        ...
+        """
+        False: the controller sees the true state (the paper)
+        """
     @property
     def estimator(self) -> bool:
-        ...
+        """
+        True: the MEKF and PositionFilter fed by mocap + gyro; False: the newest frame, gyro sample and a finite-difference v
+        """
     @property
     def gyro(self) -> GyroParams:
-        ...
+        """
+        rate gyro
+        """
     @property
     def mocap(self) -> MocapParams:
-        ...
+        """
+        motion capture
+        """
     @property
     def position_filter(self) -> PositionFilterParams:
-        ...
+        """
+        position filter parameters
+        """
     @property
     def seed(self) -> int:
-        ...
+        """
+        sensor noise seed
+        """
 class SetPoint:
     """
     phi(t) = phi0, a constant VCP set point [m].
@@ -1015,55 +1551,83 @@ class InputLimits:
     Actuator limits applied to the controller's input before the plant (default: none, as
     in the paper). InputLimits.authors_code(): T in [0, 40] m/s^2, |tau_1|, |tau_2| <= 2e-6 N m.
     """
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
     @staticmethod
     def authors_code() -> InputLimits:
         ...
-    def __getstate__(self) -> tuple[float, float, float, float]:
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
         ...
     def __init__(self, *, thrust_min: typing.SupportsFloat | typing.SupportsIndex = ..., thrust_max: typing.SupportsFloat | typing.SupportsIndex = ..., torque_max: typing.SupportsFloat | typing.SupportsIndex = ..., yaw_torque_max: typing.SupportsFloat | typing.SupportsIndex = ...) -> None:
         """
-        thrust_min < thrust_max [m/s^2]; torque_max on |tau_1|, |tau_2| [N m] > 0; yaw_torque_max on
-        |tau_3| [N m] > 0; infinite values mean no limit.
+        thrust_min: lower bound on T [m/s^2] (-inf: none)
+        thrust_max: upper bound on T [m/s^2], > thrust_min (inf: none)
+        torque_max: bound on |tau_1|, |tau_2| [N m], > 0 (inf: none)
+        yaw_torque_max: bound on |tau_3| [N m], > 0 (inf: none)
         """
     def __repr__(self) -> str:
         ...
-    def __setstate__(self, arg0: tuple) -> None:
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def apply(self, u: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
         """
         u clipped to the limits.
+        """
+    def replace(self, **kwargs) -> InputLimits:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
         """
     @property
     def active(self) -> bool:
         ...
     @property
     def thrust_max(self) -> float:
-        ...
+        """
+        upper bound on T [m/s^2], > thrust_min (inf: none)
+        """
     @property
     def thrust_min(self) -> float:
-        ...
+        """
+        lower bound on T [m/s^2] (-inf: none)
+        """
     @property
     def torque_max(self) -> float:
-        ...
+        """
+        bound on |tau_1|, |tau_2| [N m], > 0 (inf: none)
+        """
     @property
     def yaw_torque_max(self) -> float:
-        ...
+        """
+        bound on |tau_3| [N m], > 0 (inf: none)
+        """
 class SimulationOptions:
     """
     Options of a closed-loop simulation (SI units; immutable, use replace()).
     """
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, t_final: typing.SupportsFloat | typing.SupportsIndex = 10.0, output_dt: typing.SupportsFloat | typing.SupportsIndex = 0.001, output_times: numpy.typing.ArrayLike | None = None, method: str = 'adams', rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-10, atol_b_hat: typing.SupportsFloat | typing.SupportsIndex = 1e-14, max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, max_step: typing.SupportsFloat | typing.SupportsIndex = 0.0, mode: str = 'continuous', sample_rate: typing.SupportsFloat | typing.SupportsIndex = 10000.0, divergence_limit: typing.SupportsFloat | typing.SupportsIndex = 10000.0, limits: InputLimits | None = None, wind: WindOptions | None = None, sensing: SensingOptions | None = None, adaptation: RobustAdaptation | None = None) -> None:
+    def __init__(self, *, t_final: typing.SupportsFloat | typing.SupportsIndex = 10.0, output_dt: typing.SupportsFloat | typing.SupportsIndex = 0.001, output_times: numpy.typing.ArrayLike | None = None, method: Method | str = ..., rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-10, atol_b_hat: typing.SupportsFloat | typing.SupportsIndex = 1e-14, max_steps: typing.SupportsInt | typing.SupportsIndex = 100000, max_step: typing.SupportsFloat | typing.SupportsIndex = 0.0, mode: ControlMode | str = ..., sample_rate: typing.SupportsFloat | typing.SupportsIndex = 10000.0, divergence_limit: typing.SupportsFloat | typing.SupportsIndex = 10000.0, limits: InputLimits = ..., wind: WindOptions = ..., sensing: SensingOptions = ..., adaptation: RobustAdaptation = ...) -> None:
         """
-        t_final [s] > 0; output_dt [s] > 0 (used when output_times is None; at most 1e7 outputs); output_times: increasing,
-        in [0, t_final]; method 'adams' (non-stiff, fixed-point) or 'bdf' (Newton, dense); rtol > 0;
-        atol > 0 on r [m], q, v [m/s], omega [rad/s]; atol_b_hat > 0 [N s/m]; max_steps > 0 between
-        outputs; max_step [s] 0 (none) or >= 1e-12; mode 'continuous' or 'sampled' (zero-order hold at
-        sample_rate [Hz], CVODE re-initialised each sample); divergence_limit on |r|, |v|, |omega|;
-        limits: InputLimits (None: no actuator limits); wind: WindOptions (None: still air); sensing:
-        SensingOptions (None: the controller sees the true state; enabled needs mode 'sampled');
-        adaptation: RobustAdaptation, the modification of (31) (None: the paper's; another kind needs 'sampled').
+        t_final: final time [s], > 0
+        output_dt: output spacing [s] when output_times is empty, > 0 (at most 1e7 outputs)
+        output_times: explicit output times [s] in [0, t_final], strictly increasing (empty: every output_dt) (None: the default)
+        method: the integrator: adams (CVODE, non-stiff, fixed-point), bdf (CVODE, Newton, dense) or erk (ARKODE explicit Runge-Kutta, non-stiff, cheaper restarts for sampled mode)
+        rtol: relative tolerance, > 0
+        atol: absolute tolerance on r [m], q, v [m/s], omega [rad/s], > 0
+        atol_b_hat: absolute tolerance on b_hat [N s/m], > 0
+        max_steps: CVODE steps allowed between two outputs (or samples), > 0
+        max_step: largest step [s]: 0 (no limit) or >= 1e-12
+        mode: continuous, or sampled (zero-order hold at sample_rate, CVODE re-initialised each sample)
+        sample_rate: controller rate in sampled mode [Hz], > 0
+        divergence_limit: the run stops when |r| [m], |v| [m/s] or |omega| [rad/s] reaches this, > 0
+        limits: actuator limits (default: none) (None: the default)
+        wind: wind on the plant (default: still air) (None: the default)
+        sensing: what the controller sees (default: the true state; enabled needs mode sampled) (None: the default)
+        adaptation: the modification of (31) (default: the paper's; another kind needs mode sampled) (None: the default)
         """
     def __repr__(self) -> str:
         ...
@@ -1071,58 +1635,92 @@ class SimulationOptions:
         ...
     def replace(self, **kwargs) -> SimulationOptions:
         """
-        A copy with the given fields changed (validated).
+        A copy with the given fields changed (converted as by the constructor, then validated).
         """
     def resolved_output_times(self) -> numpy.typing.NDArray[numpy.float64]:
-        ...
+        """
+        The output times these options ask for (output_times, or 0, output_dt, ..., t_final) [s].
+        """
     @property
     def adaptation(self) -> RobustAdaptation:
-        ...
+        """
+        the modification of (31) (default: the paper's; another kind needs mode sampled)
+        """
     @property
     def atol(self) -> float:
-        ...
+        """
+        absolute tolerance on r [m], q, v [m/s], omega [rad/s], > 0
+        """
     @property
     def atol_b_hat(self) -> float:
-        ...
+        """
+        absolute tolerance on b_hat [N s/m], > 0
+        """
     @property
     def divergence_limit(self) -> float:
-        ...
+        """
+        the run stops when |r| [m], |v| [m/s] or |omega| [rad/s] reaches this, > 0
+        """
     @property
     def limits(self) -> InputLimits:
-        ...
+        """
+        actuator limits (default: none)
+        """
     @property
     def max_step(self) -> float:
-        ...
+        """
+        largest step [s]: 0 (no limit) or >= 1e-12
+        """
     @property
     def max_steps(self) -> int:
-        ...
+        """
+        CVODE steps allowed between two outputs (or samples), > 0
+        """
     @property
-    def method(self) -> str:
-        ...
+    def method(self) -> Method:
+        """
+        the integrator: adams (CVODE, non-stiff, fixed-point), bdf (CVODE, Newton, dense) or erk (ARKODE explicit Runge-Kutta, non-stiff, cheaper restarts for sampled mode)
+        """
     @property
-    def mode(self) -> str:
-        ...
+    def mode(self) -> ControlMode:
+        """
+        continuous, or sampled (zero-order hold at sample_rate, CVODE re-initialised each sample)
+        """
     @property
     def output_dt(self) -> float:
-        ...
+        """
+        output spacing [s] when output_times is empty, > 0 (at most 1e7 outputs)
+        """
     @property
-    def output_times(self) -> numpy.typing.NDArray[numpy.float64] | None:
-        ...
+    def output_times(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        explicit output times [s] in [0, t_final], strictly increasing (empty: every output_dt)
+        """
     @property
     def rtol(self) -> float:
-        ...
+        """
+        relative tolerance, > 0
+        """
     @property
     def sample_rate(self) -> float:
-        ...
+        """
+        controller rate in sampled mode [Hz], > 0
+        """
     @property
     def sensing(self) -> SensingOptions:
-        ...
+        """
+        what the controller sees (default: the true state; enabled needs mode sampled)
+        """
     @property
     def t_final(self) -> float:
-        ...
+        """
+        final time [s], > 0
+        """
     @property
     def wind(self) -> WindOptions:
-        ...
+        """
+        wind on the plant (default: still air)
+        """
 class SimulationResult:
     """
     A simulated trajectory (one row per output time) and how the run ended.
@@ -1133,24 +1731,24 @@ class SimulationResult:
     def __repr__(self) -> str:
         ...
     @property
-    def R(self) -> numpy.typing.NDArray[numpy.float64]:
+    def R(self) -> numpy.ndarray:
         """
-        (n, 3, 3) attitude (exact rotations)
-        """
-    @property
-    def R_est(self) -> numpy.typing.NDArray[numpy.float64]:
-        """
-        (n, 3, 3) attitude the controller used ((0, 3, 3) when sensing is off)
+        (n, 3, 3) attitude (exact rotations) (a read-only view)
         """
     @property
-    def V(self) -> numpy.typing.NDArray[numpy.float64]:
+    def R_est(self) -> numpy.ndarray:
         """
-        (n,) Lyapunov function (23)
+        (n, 3, 3) attitude the controller used ((0, 3, 3) when sensing is off) (a read-only view)
         """
     @property
-    def b_hat(self) -> numpy.typing.NDArray[numpy.float64]:
+    def V(self) -> numpy.ndarray:
         """
-        (n,) [N s/m]
+        (n,) Lyapunov function (23) (a read-only view)
+        """
+    @property
+    def b_hat(self) -> numpy.ndarray:
+        """
+        (n,) [N s/m] (a read-only view)
         """
     @property
     def flag(self) -> int:
@@ -1162,44 +1760,44 @@ class SimulationResult:
     def message(self) -> str:
         ...
     @property
-    def omega(self) -> numpy.typing.NDArray[numpy.float64]:
+    def omega(self) -> numpy.ndarray:
         """
-        (n, 3) body angular velocity [rad/s]
-        """
-    @property
-    def omega_est(self) -> numpy.typing.NDArray[numpy.float64]:
-        """
-        (n, 3) body angular velocity the controller used [rad/s] ((0, 3) when sensing is off)
+        (n, 3) body angular velocity [rad/s] (a read-only view)
         """
     @property
-    def phi(self) -> numpy.typing.NDArray[numpy.float64]:
+    def omega_est(self) -> numpy.ndarray:
         """
-        (n, 3) reference [m]
-        """
-    @property
-    def phi_ddot(self) -> numpy.typing.NDArray[numpy.float64]:
-        """
-        (n, 3) [m/s^2]
+        (n, 3) body angular velocity the controller used [rad/s] ((0, 3) when sensing is off) (a read-only view)
         """
     @property
-    def phi_dot(self) -> numpy.typing.NDArray[numpy.float64]:
+    def phi(self) -> numpy.ndarray:
         """
-        (n, 3) [m/s]
-        """
-    @property
-    def quaternion_norm(self) -> numpy.typing.NDArray[numpy.float64]:
-        """
-        (n,) norm of the integrated quaternion before normalisation
+        (n, 3) reference [m] (a read-only view)
         """
     @property
-    def r(self) -> numpy.typing.NDArray[numpy.float64]:
+    def phi_ddot(self) -> numpy.ndarray:
         """
-        (n, 3) CoM position [m]
+        (n, 3) [m/s^2] (a read-only view)
         """
     @property
-    def r_est(self) -> numpy.typing.NDArray[numpy.float64]:
+    def phi_dot(self) -> numpy.ndarray:
         """
-        (n, 3) position the controller used [m] (held value; (0, 3) when sensing is off)
+        (n, 3) [m/s] (a read-only view)
+        """
+    @property
+    def quaternion_norm(self) -> numpy.ndarray:
+        """
+        (n,) norm of the integrated quaternion before normalisation (a read-only view)
+        """
+    @property
+    def r(self) -> numpy.ndarray:
+        """
+        (n, 3) CoM position [m] (a read-only view)
+        """
+    @property
+    def r_est(self) -> numpy.ndarray:
+        """
+        (n, 3) position the controller used [m] (held value; (0, 3) when sensing is off) (a read-only view)
         """
     @property
     def stats(self) -> dict[str, float]:
@@ -1210,43 +1808,43 @@ class SimulationResult:
     def success(self) -> bool:
         ...
     @property
-    def t(self) -> numpy.typing.NDArray[numpy.float64]:
+    def t(self) -> numpy.ndarray:
         """
-        (n,) [s]
+        (n,) [s] (a read-only view)
         """
     @property
     def t_end(self) -> float:
         ...
     @property
-    def u(self) -> numpy.typing.NDArray[numpy.float64]:
+    def u(self) -> numpy.ndarray:
         """
-        (n, 4) input (T [m/s^2], tau [N m])
-        """
-    @property
-    def v(self) -> numpy.typing.NDArray[numpy.float64]:
-        """
-        (n, 3) CoM velocity [m/s]
+        (n, 4) input (T [m/s^2], tau [N m]) (a read-only view)
         """
     @property
-    def v_est(self) -> numpy.typing.NDArray[numpy.float64]:
+    def v(self) -> numpy.ndarray:
         """
-        (n, 3) velocity the controller used [m/s] ((0, 3) when sensing is off)
-        """
-    @property
-    def wind(self) -> numpy.typing.NDArray[numpy.float64]:
-        """
-        (n, 3) wind velocity at the vehicle [m/s], world frame ((0, 3) when options.wind is not active)
+        (n, 3) CoM velocity [m/s] (a read-only view)
         """
     @property
-    def xi(self) -> numpy.typing.NDArray[numpy.float64]:
+    def v_est(self) -> numpy.ndarray:
         """
-        (n, 6) VCP error (eta1 - phi, eta2 - phi_dot)
+        (n, 3) velocity the controller used [m/s] ((0, 3) when sensing is off) (a read-only view)
         """
     @property
-    def z(self) -> numpy.typing.NDArray[numpy.float64]:
+    def wind(self) -> numpy.ndarray:
+        """
+        (n, 3) wind velocity at the vehicle [m/s], world frame ((0, 3) when options.wind is not active) (a read-only view)
+        """
+    @property
+    def xi(self) -> numpy.ndarray:
+        """
+        (n, 6) VCP error (eta1 - phi, eta2 - phi_dot) (a read-only view)
+        """
+    @property
+    def z(self) -> numpy.ndarray:
         """
         (n, m) the controller's internal state (b_hat alone for a VCP controller; the adaptive cascade's
-        (d_1, d_2 [N m], a_z [m/s^2]))
+        (d_1, d_2 [N m], a_z [m/s^2])) (a read-only view)
         """
 class Simulator:
     """
@@ -1264,7 +1862,7 @@ class Simulator:
         (State, b_hat) of y (R from the normalised quaternion).
         """
     @typing.overload
-    def __init__(self, plant: VehicleParams, controller: VcpController, kind: str = 'adaptive', reference: SetPoint | Lissajous | SampledReference | None = None, options: SimulationOptions | None = None) -> None:
+    def __init__(self, plant: VehicleParams, controller: VcpController, kind: ControllerKind | str = ..., reference: SetPoint | Lissajous | SampledReference | None = None, options: SimulationOptions | None = None) -> None:
         """
         plant: the true vehicle; controller: a VcpController (its params are its model of the vehicle);
         kind: 'adaptive' (Eqs. (30)/(33) with (31)) or 'pfl' (Eq. (15)/(33) with the model's b_w);
@@ -1309,7 +1907,7 @@ class Simulator:
         m, the entries of the controller's internal state z (the result's z columns)
         """
     @property
-    def kind(self) -> str:
+    def kind(self) -> ControllerKind:
         ...
     @property
     def options(self) -> SimulationOptions:
@@ -1358,144 +1956,155 @@ class PaperScenario:
     @property
     def x0(self) -> State:
         ...
-class EquilibriumSet:
+class OutcomeCriteria:
     """
-    The equilibrium sets of section 5.2 (or their names).
-
-    Members:
-
-      upright : M_up (21): e3^T R^T e3 = 1
-
-      inverted : M_inv (22): e3^T R^T e3 = -1
+    How a regulation run is classified at t_final (SI, angles in rad).
     """
-    __members__: typing.ClassVar[dict[str, EquilibriumSet]]
-    inverted: typing.ClassVar[EquilibriumSet]
-    upright: typing.ClassVar[EquilibriumSet]
-    @typing.overload
-    def __eq__(self, other: EquilibriumSet) -> bool:
-        ...
-    @typing.overload
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
     def __eq__(self, other: typing.Any) -> bool:
         ...
-    def __getstate__(self) -> int:
+    def __getstate__(self) -> dict:
         ...
-    def __hash__(self) -> int:
-        ...
-    def __index__(self) -> int:
-        ...
-    @typing.overload
-    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @typing.overload
-    def __init__(self, name: str) -> None:
-        ...
-    def __int__(self) -> int:
-        ...
-    @typing.overload
-    def __ne__(self, other: EquilibriumSet) -> bool:
-        ...
-    @typing.overload
-    def __ne__(self, other: typing.Any) -> bool:
-        ...
+    def __init__(self, *, upright_tilt: typing.SupportsFloat | typing.SupportsIndex = 0.017453292519943295, inverted_tilt: typing.SupportsFloat | typing.SupportsIndex = 3.12413936106985, xi_tol: typing.SupportsFloat | typing.SupportsIndex = 0.001, omega_xy_tol: typing.SupportsFloat | typing.SupportsIndex = 0.1, settle_tilt: typing.SupportsFloat | typing.SupportsIndex = 0.017453292519943295) -> None:
+        """
+        upright_tilt: UPRIGHT below this tilt at t_final [rad], in (0, pi/2)
+        inverted_tilt: INVERTED above this tilt [rad], in (pi/2, pi)
+        xi_tol: on |xi| = |(eta1 - phi0, eta2)| [m, m/s], > 0
+        omega_xy_tol: on |(omega_1, omega_2)| [rad/s], > 0
+        settle_tilt: settled below this tilt [rad], in (0, pi)
+        """
     def __repr__(self) -> str:
         ...
-    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def __setstate__(self, arg0: dict) -> None:
         ...
-    def __str__(self) -> str:
-        ...
+    def replace(self, **kwargs) -> OutcomeCriteria:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
-    def name(self) -> str:
-        ...
+    def inverted_tilt(self) -> float:
+        """
+        INVERTED above this tilt [rad], in (pi/2, pi)
+        """
     @property
-    def value(self) -> int:
-        ...
-class TangentCoordinates:
+    def omega_xy_tol(self) -> float:
+        """
+        on |(omega_1, omega_2)| [rad/s], > 0
+        """
+    @property
+    def settle_tilt(self) -> float:
+        """
+        settled below this tilt [rad], in (0, pi)
+        """
+    @property
+    def upright_tilt(self) -> float:
+        """
+        UPRIGHT below this tilt at t_final [rad], in (0, pi/2)
+        """
+    @property
+    def xi_tol(self) -> float:
+        """
+        on |xi| = |(eta1 - phi0, eta2)| [m, m/s], > 0
+        """
+class RegulationStudy:
     """
-    Perturbation coordinates, R = R_e exp(hat(delta_theta)) in both (or their names).
-
-    Members:
-
-      vcp : (eta1, eta2, delta_theta, omega) - x_e: the coordinates (9)
-
-      original : (r, delta_theta, v, omega) - x_e: those of (1)-(4)
+    A regulation study: the vehicle (also the controller's model), the controller, the distribution of
+    initial conditions, the options and the outcome criteria (SI units; immutable, use replace()).
+    BatchRunner(study=...) runs it.
     """
-    __members__: typing.ClassVar[dict[str, TangentCoordinates]]
-    original: typing.ClassVar[TangentCoordinates]
-    vcp: typing.ClassVar[TangentCoordinates]
-    @typing.overload
-    def __eq__(self, other: TangentCoordinates) -> bool:
-        ...
-    @typing.overload
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    @staticmethod
+    def default_options() -> SimulationOptions:
+        """
+        t_final = 20 s, output_dt = 0.01 s, Adams, rtol = 1e-6, atol = 1e-9.
+        """
     def __eq__(self, other: typing.Any) -> bool:
         ...
-    def __getstate__(self) -> int:
+    def __getstate__(self) -> dict:
         ...
-    def __hash__(self) -> int:
-        ...
-    def __index__(self) -> int:
-        ...
-    @typing.overload
-    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @typing.overload
-    def __init__(self, name: str) -> None:
-        ...
-    def __int__(self) -> int:
-        ...
-    @typing.overload
-    def __ne__(self, other: TangentCoordinates) -> bool:
-        ...
-    @typing.overload
-    def __ne__(self, other: typing.Any) -> bool:
-        ...
+    def __init__(self, *, plant: VehicleParams = ..., gains: Gains = ..., kind: ControllerKind | str = ..., set_point: numpy.typing.ArrayLike | None = None, vcp_offset: numpy.typing.ArrayLike | None = None, v_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, omega_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, random_b_hat: bool = False, b_hat0: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, options: SimulationOptions = ..., criteria: OutcomeCriteria = ...) -> None:
+        """
+        plant: the true vehicle (and the controller's model) (None: the default)
+        gains: controller gains (None: the default)
+        kind: pfl (15), adaptive (30)-(31), or plugin (a BatchRunner with a controller)
+        set_point: phi0, the VCP set point (3,) [m] (None: the default)
+        vcp_offset: eta1(0) - phi0 (3,) [m] (None: the default)
+        v_max: v(0) uniform in the ball |v| <= v_max [m/s], >= 0
+        omega_max: omega(0) uniform in the ball |omega| <= omega_max [rad/s], >= 0
+        random_b_hat: b_hat(0) uniform in I_b, else b_hat0
+        b_hat0: fixed b_hat(0) [N s/m] in I_b; 0: the lower end
+        seed: master seed of the per-sample generators
+        options: simulation options (default: default_options()) (None: the default)
+        criteria: outcome criteria at t_final (None: the default)
+        """
     def __repr__(self) -> str:
         ...
-    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def __setstate__(self, arg0: dict) -> None:
         ...
-    def __str__(self) -> str:
-        ...
-    @property
-    def name(self) -> str:
-        ...
-    @property
-    def value(self) -> int:
-        ...
-class SetDistance:
-    """
-    Eq. (8): the distance to a set and the nearest point of it.
-    """
-    def __repr__(self) -> str:
-        ...
-    @property
-    def distance(self) -> float:
+    def replace(self, **kwargs) -> RegulationStudy:
         """
-        ||x||_M of Eq. (8)
+        A copy with the given fields changed (converted as by the constructor, then validated).
         """
     @property
-    def nearest(self) -> State:
+    def b_hat0(self) -> float:
         """
-        the point y of the set with d(x, y) = distance
+        fixed b_hat(0) [N s/m] in I_b; 0: the lower end
         """
     @property
-    def psi(self) -> float:
+    def criteria(self) -> OutcomeCriteria:
         """
-        the yaw of nearest [rad] (0 when every yaw attains it)
+        outcome criteria at t_final
         """
-class Linearisation:
-    """
-    z_dot = A z and the eigenvalues of A (sorted by real, then imaginary part),
-    in that order.
-    """
-    def __iter__(self) -> collections.abc.Iterator:
-        ...
-    def __repr__(self) -> str:
-        ...
     @property
-    def A(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
-        ...
+    def gains(self) -> Gains:
+        """
+        controller gains
+        """
     @property
-    def eigenvalues(self) -> typing.Annotated[numpy.typing.NDArray[numpy.complex128], "[m, 1]"]:
-        ...
+    def kind(self) -> ControllerKind:
+        """
+        pfl (15), adaptive (30)-(31), or plugin (a BatchRunner with a controller)
+        """
+    @property
+    def omega_max(self) -> float:
+        """
+        omega(0) uniform in the ball |omega| <= omega_max [rad/s], >= 0
+        """
+    @property
+    def options(self) -> SimulationOptions:
+        """
+        simulation options (default: default_options())
+        """
+    @property
+    def plant(self) -> VehicleParams:
+        """
+        the true vehicle (and the controller's model)
+        """
+    @property
+    def random_b_hat(self) -> bool:
+        """
+        b_hat(0) uniform in I_b, else b_hat0
+        """
+    @property
+    def seed(self) -> int:
+        """
+        master seed of the per-sample generators
+        """
+    @property
+    def set_point(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        phi0, the VCP set point (3,) [m]
+        """
+    @property
+    def v_max(self) -> float:
+        """
+        v(0) uniform in the ball |v| <= v_max [m/s], >= 0
+        """
+    @property
+    def vcp_offset(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        eta1(0) - phi0 (3,) [m]
+        """
 class BatchRunner:
     """
     Monte Carlo regulation study of Theorems 7 (PFL (15)) and 8 (adaptive (30)-(31)), or of a
@@ -1514,7 +2123,8 @@ class BatchRunner:
         """
         The thread count `threads` stands for (0: the hardware concurrency).
         """
-    def __init__(self, plant: VehicleParams | None = None, gains: Gains | None = None, kind: str | None = None, *, controller: typing.Any = None, set_point: numpy.typing.ArrayLike | None = None, vcp_offset: numpy.typing.ArrayLike | None = None, v_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, omega_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, random_b_hat: bool = False, b_hat0: typing.SupportsFloat | typing.SupportsIndex | None = None, seed: typing.SupportsInt | typing.SupportsIndex = 0, options: SimulationOptions | None = None, upright_tilt: typing.SupportsFloat | typing.SupportsIndex = 0.017453292519943295, inverted_tilt: typing.SupportsFloat | typing.SupportsIndex = 3.12413936106985, xi_tol: typing.SupportsFloat | typing.SupportsIndex = 0.001, omega_xy_tol: typing.SupportsFloat | typing.SupportsIndex = 0.1, settle_tilt: typing.SupportsFloat | typing.SupportsIndex = 0.017453292519943295) -> None:
+    @typing.overload
+    def __init__(self, plant: VehicleParams | None = None, gains: Gains | None = None, kind: ControllerKind | str | None = None, *, controller: typing.Any = None, set_point: numpy.typing.ArrayLike | None = None, vcp_offset: numpy.typing.ArrayLike | None = None, v_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, omega_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, random_b_hat: bool = False, b_hat0: typing.SupportsFloat | typing.SupportsIndex | None = None, seed: typing.SupportsInt | typing.SupportsIndex = 0, options: SimulationOptions | None = None, upright_tilt: typing.SupportsFloat | typing.SupportsIndex = 0.017453292519943295, inverted_tilt: typing.SupportsFloat | typing.SupportsIndex = 3.12413936106985, xi_tol: typing.SupportsFloat | typing.SupportsIndex = 0.001, omega_xy_tol: typing.SupportsFloat | typing.SupportsIndex = 0.1, settle_tilt: typing.SupportsFloat | typing.SupportsIndex = 0.017453292519943295) -> None:
         """
         plant: the vehicle, also the controller's model (default RoboBee); gains (default: the paper's, k_c = 0);
         kind: 'adaptive' ((30)-(31), the default) or 'pfl' ((15), b_w known), or 'plugin' (the default with a
@@ -1529,6 +2139,12 @@ class BatchRunner:
         master seed; options: SimulationOptions (None: default_options()); outcome criteria at t_final:
         upright_tilt [rad] in (0, pi/2), inverted_tilt [rad] in (pi/2, pi), xi_tol on |xi| [m, m/s],
         omega_xy_tol on |(omega_1, omega_2)| [rad/s], settle_tilt [rad] in (0, pi) for the settle time.
+        """
+    @typing.overload
+    def __init__(self, *, study: RegulationStudy, controller: typing.Any = None) -> None:
+        """
+        The study as one value (RegulationStudy); controller: the plug-in controller of a study of kind
+        'plugin' (see the keyword form).
         """
     def __repr__(self) -> str:
         ...
@@ -1564,13 +2180,13 @@ class BatchRunner:
         'pfl', 'adaptive', 'geometric', 'cascade' or a Python controller's class name.
         """
     @property
-    def criteria(self) -> dict[str, float]:
+    def criteria(self) -> OutcomeCriteria:
         ...
     @property
     def gains(self) -> Gains:
         ...
     @property
-    def kind(self) -> str:
+    def kind(self) -> ControllerKind:
         ...
     @property
     def omega_max(self) -> float:
@@ -1596,6 +2212,11 @@ class BatchRunner:
     def set_point(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @property
+    def study(self) -> RegulationStudy:
+        """
+        The RegulationStudy this runner runs.
+        """
+    @property
     def v_max(self) -> float:
         ...
     @property
@@ -1610,7 +2231,6 @@ class Scenario:
     """
     authors_gravity: typing.ClassVar[float] = 9.8
     gains: Gains
-    kind: str
     model: VehicleParams
     name: str
     options: SimulationOptions
@@ -1671,6 +2291,12 @@ class Scenario:
         ...
     @b_hat0.setter
     def b_hat0(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kind(self) -> ControllerKind:
+        ...
+    @kind.setter
+    def kind(self, arg1: ControllerKind | str) -> None:
         ...
 class GeometricGains:
     """
@@ -2308,7 +2934,7 @@ class FlappingOptions:
     """
     Options of a closed-loop flapping run (SI units).
     """
-    def __init__(self, t_final: typing.SupportsFloat | typing.SupportsIndex = 2.0, sampling: str = 'stroke_mean', start_on_stroke: bool = True, strokes_per_update: typing.SupportsInt | typing.SupportsIndex = 1, outputs_per_stroke: typing.SupportsInt | typing.SupportsIndex = 8, rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, max_steps: typing.SupportsInt | typing.SupportsIndex = 20000, divergence_limit: typing.SupportsFloat | typing.SupportsIndex = 1000.0) -> None:
+    def __init__(self, t_final: typing.SupportsFloat | typing.SupportsIndex = 2.0, sampling: StateSampling | str = ..., start_on_stroke: bool = True, strokes_per_update: typing.SupportsInt | typing.SupportsIndex = 1, outputs_per_stroke: typing.SupportsInt | typing.SupportsIndex = 8, rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, max_steps: typing.SupportsInt | typing.SupportsIndex = 20000, divergence_limit: typing.SupportsFloat | typing.SupportsIndex = 1000.0) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -2316,7 +2942,7 @@ class FlappingOptions:
     def outputs_per_stroke(self) -> int:
         ...
     @property
-    def sampling(self) -> str:
+    def sampling(self) -> StateSampling:
         ...
     @property
     def start_on_stroke(self) -> bool:
@@ -2417,7 +3043,7 @@ class FlappingSimulator:
     Closed loop of the per-stroke plant and a VCP controller sampled once per stroke (or every n
     strokes), its u mapped to the drive by a DriveMap and held; CVODE (Adams).
     """
-    def __init__(self, plant: FlappingParams, map: DriveMap, controller: VcpController, kind: str = 'pfl', reference: SetPoint | Lissajous | None = None, options: FlappingOptions | None = None) -> None:
+    def __init__(self, plant: FlappingParams, map: DriveMap, controller: VcpController, kind: ControllerKind | str = ..., reference: SetPoint | Lissajous | None = None, options: FlappingOptions | None = None) -> None:
         ...
     def __repr__(self) -> str:
         ...
@@ -2456,16 +3082,6 @@ def check_feasibility(params: VehicleParams, gains: Gains, reference: SetPoint |
     The exact tracking inverse of the reference ((33) with xi = 0 and the pendulum's zero dynamics) for the
     vehicle params (its b_w) and the gains' alpha and k_w, checked against limits, before any simulation.
     """
-def closed_loop_linearisation(controller: VcpController, x_e: State, *, b_w: typing.SupportsFloat | typing.SupportsIndex | None = None, b_hat: typing.SupportsFloat | typing.SupportsIndex | None = None, coordinates: TangentCoordinates = TangentCoordinates.vcp, step: typing.SupportsFloat | typing.SupportsIndex = 0.001) -> Linearisation:
-    """
-    Jacobian (12 x 12) of the real closed loop (1)-(4) under (33) with b_hat frozen (b_hat = b_w: the PFL
-    law (15)) at a point x_e of M_up or M_inv, by 4th-order central differences with the given step.
-    b_w: the plant's drag coefficient, b_hat: the controller's; both default to controller.params.b_w.
-    """
-def closed_loop_linearisation_analytic(controller: VcpController, x_e: State, *, b_w: typing.SupportsFloat | typing.SupportsIndex | None = None, b_hat: typing.SupportsFloat | typing.SupportsIndex | None = None, coordinates: TangentCoordinates = TangentCoordinates.vcp) -> Linearisation:
-    """
-    The Jacobian of closed_loop_linearisation in closed form (from (12)-(14) under (33)).
-    """
 def cycle_average(params: FlappingParams, drive: Drive, v_b: numpy.typing.ArrayLike | None = None, omega: numpy.typing.ArrayLike | None = None, n_samples: typing.SupportsInt | typing.SupportsIndex = 240) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]]:
     """
     (force, torque) averaged over one stroke with the body state frozen.
@@ -2485,16 +3101,6 @@ def drag_force(params: VehicleParams, x: State) -> typing.Annotated[numpy.typing
 def drag_torque(params: VehicleParams, x: State) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
     """
     Eq. (6): tau_aero = r_w x R^T F_aero [N m], body frame.
-    """
-def equilibrium_point(params: VehicleParams, alpha: typing.SupportsFloat | typing.SupportsIndex, set: EquilibriumSet, psi: typing.SupportsFloat | typing.SupportsIndex = 0.0, phi0: numpy.typing.ArrayLike | None = None) -> State:
-    """
-    The point y(psi) of M_up (21) or M_inv (22) (VCP at phi0 [m], default the origin): r = phi0 - s gamma l e3,
-    R = Rz(psi) (M_up) or Rz(psi) diag(1, -1, -1) (M_inv), v = omega = 0.
-    """
-def equilibrium_set_distance(params: VehicleParams, alpha: typing.SupportsFloat | typing.SupportsIndex, set: EquilibriumSet, x: State, phi0: numpy.typing.ArrayLike | None = None) -> SetDistance:
-    """
-    Eq. (8): inf over the set (21) or (22) of d(x, y), in closed form (minimising yaw
-    psi* = atan2(N21 - N12, N11 + N22), N = R S), with the nearest point.
     """
 def exp_so3(phi: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
     """
@@ -2525,50 +3131,9 @@ def identify_drag(params: FlappingParams) -> DragIdentification:
     """
     Identify b_w (and the levers of (5)-(6)) from the plant.
     """
-def lemma2_S(params: VehicleParams, alpha: typing.SupportsFloat | typing.SupportsIndex, K: numpy.typing.ArrayLike, b_w: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 6]"]:
-    """
-    Eq. (27): S (6 x 6).
-    """
-def lemma2_bound(params: VehicleParams, alpha: typing.SupportsFloat | typing.SupportsIndex, K: numpy.typing.ArrayLike, Q_c: numpy.typing.ArrayLike, b_w: typing.SupportsFloat | typing.SupportsIndex) -> float:
-    """
-    Lemma 2: lambda_M(S) / lambda_m(Q_c).
-    """
-def lemma2_bound_max(params: VehicleParams, alpha: typing.SupportsFloat | typing.SupportsIndex, K: numpy.typing.ArrayLike, Q_c: numpy.typing.ArrayLike, b_lower: typing.SupportsFloat | typing.SupportsIndex, b_upper: typing.SupportsFloat | typing.SupportsIndex, n_grid: typing.SupportsInt | typing.SupportsIndex = 1001) -> float:
-    """
-    Theorem 8: the Lemma 2 bound maximised over n_grid points of [b_lower, b_upper].
-    """
-def lemma2_exact_threshold(params: VehicleParams, alpha: typing.SupportsFloat | typing.SupportsIndex, K: numpy.typing.ArrayLike, Q_c: numpy.typing.ArrayLike, b_w: typing.SupportsFloat | typing.SupportsIndex) -> float:
-    """
-    lambda_M(Q_c^-1/2 S Q_c^-1/2): P_f > 0 iff k_p exceeds it (<= the Lemma 2 bound).
-    """
-def linearisation_eq29(params: VehicleParams, alpha: typing.SupportsFloat | typing.SupportsIndex, k_w: typing.SupportsFloat | typing.SupportsIndex, set: EquilibriumSet, b_w: typing.SupportsFloat | typing.SupportsIndex) -> Linearisation:
-    """
-    Eq. (29), corrected: the 6 x 6 (x, x_dot) attitude linearisation at M_inv (or M_up), damping
-    b_w alpha / (m gamma), x_ddot_3 = -(k_w / I_zz) x_dot_3; eigenvalues in closed form.
-    """
 def log_so3(R: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
     """
     Principal logarithm of a rotation: phi with |phi| <= pi and exp_so3(phi) == R.
-    """
-def lyapunov_P_f(params: VehicleParams, alpha: typing.SupportsFloat | typing.SupportsIndex, K: numpy.typing.ArrayLike, Q_c: numpy.typing.ArrayLike, k_p: typing.SupportsFloat | typing.SupportsIndex, b_w: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[9, 9]"]:
-    """
-    Eq. (26): P_f (9 x 9) for the drag coefficient b_w.
-    """
-def lyapunov_P_v(P: numpy.typing.ArrayLike, k_p: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[9, 9]"]:
-    """
-    Eq. (24): blkdiag(I/2, k_p P).
-    """
-def lyapunov_V(controller: VcpController, x: State, ref: Reference | None = None) -> float:
-    """
-    Eq. (23): V(x).
-    """
-def lyapunov_V_dot(controller: VcpController, x: State, xdot: StateDerivative, ref: Reference | None = None) -> float:
-    """
-    dV/dt along the state derivative xdot (chain rule on (23)).
-    """
-def lyapunov_nu(controller: VcpController, x: State, ref: Reference | None = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[9, 1]"]:
-    """
-    nu = (R (e3 x omega), xi) of (24).
     """
 def orthonormality_error(M: numpy.typing.ArrayLike) -> float:
     """
@@ -2605,12 +3170,6 @@ def quat_multiply(p: numpy.typing.ArrayLike, q: numpy.typing.ArrayLike) -> typin
 def quat_to_rot(q: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
     """
     Rotation matrix of a unit quaternion q = (w, x, y, z) (|q| within 1e-6 of 1; normalised first).
-    """
-def regulation_set_distance(params: VehicleParams, alpha: typing.SupportsFloat | typing.SupportsIndex, phi0: numpy.typing.ArrayLike, x: State, inverted: bool = False) -> float:
-    """
-    Eq. (8) from x to M_up (21) (inverted=False) or M_inv (22) of the regulation to the set point phi0 [m]:
-    sqrt(|r - r_e|^2 + |v|^2 + |omega|^2 + 8 sin^2(tilt/2)) with r_e = phi0 - gamma l e3 (M_up), or with
-    8 cos^2(tilt/2) and r_e = phi0 + gamma l e3 (M_inv); the infimum over the free yaw in closed form.
     """
 def rot_to_quat(R: numpy.typing.ArrayLike) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
     """
@@ -2670,13 +3229,5 @@ def wing_wrench(params: FlappingParams, drive: Drive, t: typing.SupportsFloat | 
     """
     (force [N], torque [N m]) of both wings in the body frame at time t [s] into the stroke, body velocity
     v_b = R^T v [m/s] and rate omega [rad/s].
-    """
-def zero_dynamics_g1(params: VehicleParams, alpha: typing.SupportsFloat | typing.SupportsIndex, K: numpy.typing.ArrayLike, R: numpy.typing.ArrayLike, b_w: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 6]"]:
-    """
-    Eq. (20): g1(R) (3 x 6).
-    """
-def zero_dynamics_h(params: VehicleParams, alpha: typing.SupportsFloat | typing.SupportsIndex, k_w: typing.SupportsFloat | typing.SupportsIndex, R: numpy.typing.ArrayLike, omega: numpy.typing.ArrayLike, b_w: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-    """
-    Eq. (19), corrected (docs/errata.md, E1-E2): h(R, omega).
     """
 __version__: str = '0.1.0'

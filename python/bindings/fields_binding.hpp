@@ -15,6 +15,7 @@
 // the attribute's type and the repr.
 #include <cstdint>
 #include <deque>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -237,6 +238,20 @@ std::string fields_repr(const S& s) {
     out += (first ? "" : ", ") + std::string(f.name) + "=" + FieldConverter<T>::repr(f.get(s));
     first = false;
   });
+  return out + ")";
+}
+
+/// The repr of a type without a field list (a controller, a result), in the same style:
+/// "Name(a=<Python repr of a>, b=...)", each part converted to Python by pybind11 and printed by
+/// Python's repr. For the bindings' __repr__ of types whose C++ side holds no Python syntax.
+inline std::string composed_repr(const char* name,
+                                 std::initializer_list<std::pair<const char*, py::object>> parts) {
+  std::string out = std::string(name) + "(";
+  bool first = true;
+  for (const auto& [key, value] : parts) {
+    out += (first ? "" : ", ") + std::string(key) + "=" + std::string(py::repr(value));
+    first = false;
+  }
   return out + ")";
 }
 

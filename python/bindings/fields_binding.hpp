@@ -244,8 +244,7 @@ std::string fields_repr(const S& s) {
 /// The repr of a type without a field list (a controller, a result), in the same style:
 /// "Name(a=<Python repr of a>, b=...)", each part converted to Python by pybind11 and printed by
 /// Python's repr. For the bindings' __repr__ of types whose C++ side holds no Python syntax.
-inline std::string composed_repr(const char* name,
-                                 std::initializer_list<std::pair<const char*, py::object>> parts) {
+inline std::string composed_repr(const char* name, std::initializer_list<std::pair<const char*, py::object>> parts) {
   std::string out = std::string(name) + "(";
   bool first = true;
   for (const auto& [key, value] : parts) {

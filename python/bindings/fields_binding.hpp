@@ -193,6 +193,31 @@ std::string default_descr(const T& v) {
   return d.is_none() ? std::string("None") : C::repr(v);
 }
 
+// The name of the Python type a field takes, for messages: pybind11's signature text with its
+// annotations resolved ("@in@out@" -> the out form, "float"; "%", a bound class, -> its name).
+template <class A>
+std::string arg_type_name() {
+  const std::string text = py::detail::make_caster<A>::name.text;
+  if (text == "%") {
+    using Class = std::remove_cv_t<std::remove_pointer_t<A>>;  // a nested value type's Arg is const T*
+    if (const auto* ti = py::detail::get_type_info(typeid(Class)))
+      return std::string(py::str(py::handle(reinterpret_cast<PyObject*>(ti->type)).attr("__name__")));
+  }
+  std::string out;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] != '@') {
+      out += text[i];
+      continue;
+    }
+    const std::size_t in_end = text.find('@', i + 1);
+    const std::size_t out_end = in_end == std::string::npos ? std::string::npos : text.find('@', in_end + 1);
+    if (out_end == std::string::npos) break;
+    out += text.substr(in_end + 1, out_end - in_end - 1);
+    i = out_end;
+  }
+  return out;
+}
+
 // The argument `obj` given for a field, converted as __init__ converts it.
 template <class T>
 T from_python(py::handle obj, const char* name, const T& dflt) {
@@ -201,7 +226,7 @@ T from_python(py::handle obj, const char* name, const T& dflt) {
   try {
     a.emplace(obj.cast<typename C::Arg>());
   } catch (const py::cast_error&) {
-    throw py::type_error(std::string(name) + " must be " + py::detail::make_caster<typename C::Arg>::name.text +
+    throw py::type_error(std::string(name) + " must be " + arg_type_name<typename C::Arg>() +
                          ", got an object of type " + std::string(py::str(py::type::handle_of(obj).attr("__name__"))));
   }
   return C::from_arg(*a, name, dflt);

@@ -106,6 +106,26 @@ def test_replace_validates_like_the_constructor():
     assert g.k_c == 3.0 and g.alpha == vf.Gains().alpha
 
 
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda: vf.Gains().replace(alpha="x"), r"^alpha must be float, got an object of type str$"),
+        (lambda: vf.Gains().replace(k_p_grid="x"), r"^k_p_grid must be int, got an object of type str$"),
+        (lambda: vf.Gains().replace(k_p="x"), r"^k_p must be float \| None, got an object of type str$"),
+        (
+            lambda: vf.SimulationOptions().replace(wind=3),
+            r"^wind must be WindOptions, got an object of type int$",
+        ),
+    ],
+    ids=["float", "int", "optional", "value-type"],
+)
+def test_a_field_of_the_wrong_type_is_refused_naming_the_python_type(make, message):
+    # pybind11's signature text ("@typing.SupportsFloat | ...@float@", "%" for a bound class) is
+    # resolved to the names a user writes
+    with pytest.raises(TypeError, match=message):
+        make()
+
+
 def test_defaults_are_a_default_constructed_value():
     g = vf.Gains()
     assert g.alpha == 3.0 and g.k_p_grid == 1001 and g.allow_k_p_below_bound is False

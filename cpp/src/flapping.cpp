@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 
 #include <cvode/cvode.h>
@@ -47,13 +46,6 @@ void WingParams::validate() const {
   require_positive(air_density, "wing.air_density");
 }
 
-std::string WingParams::repr() const {
-  return "WingParams(length=" + format_double(length) + ", mean_chord=" + format_double(mean_chord) +
-         ", hinge_y=" + format_double(hinge_y) + ", pitch_amplitude=" + format_double(pitch_amplitude) +
-         ", pitch_sharpness=" + format_double(pitch_sharpness) + ", elements=" + std::to_string(elements) +
-         ", air_density=" + format_double(air_density) + ")";
-}
-
 Drive Drive::from_vec(const Vec4& d) {
   Drive out;
   out.amplitude = d(0);
@@ -72,11 +64,6 @@ void Drive::validate(const char* name) const {
   if (!(amplitude - std::abs(differential) / 2 > 0.0))
     throw_invalid(ArgName(name, ".differential").str() + " must satisfy |differential| < 2 amplitude, got " +
                   format_double(differential) + " with amplitude " + format_double(amplitude));
-}
-
-std::string Drive::repr() const {
-  return "Drive(amplitude=" + format_double(amplitude) + ", differential=" + format_double(differential) +
-         ", bias=" + format_double(bias) + ", split=" + format_double(split) + ")";
 }
 
 Drive DriveLimits::apply(const Drive& d, int* saturated) const {
@@ -104,12 +91,6 @@ void DriveLimits::validate() const {
     throw_invalid("limits.split_max must lie in [0, 1), got " + format_double(split_max));
 }
 
-std::string DriveLimits::repr() const {
-  return "DriveLimits(amplitude_min=" + format_double(amplitude_min) +
-         ", amplitude_max=" + format_double(amplitude_max) + ", differential_max=" + format_double(differential_max) +
-         ", bias_max=" + format_double(bias_max) + ", split_max=" + format_double(split_max) + ")";
-}
-
 FlappingParams FlappingParams::robobee() { return FlappingParams(); }
 
 FlappingParams FlappingParams::at_frequency(double f) const {
@@ -125,11 +106,6 @@ void FlappingParams::validate() const {
   wing.validate();
   require_positive(frequency, "frequency");
   limits.validate();
-}
-
-std::string FlappingParams::repr() const {
-  return "FlappingParams(body=" + body.repr() + ", wing=" + wing.repr() + ", frequency=" + format_double(frequency) +
-         ", limits=" + limits.repr() + ")";
 }
 
 // ---------------------------------------------------------------------------------------
@@ -259,12 +235,6 @@ double hover_amplitude(const FlappingParams& p) {
     (thrust(mid) < weight ? lo : hi) = mid;
   }
   return 0.5 * (lo + hi);
-}
-
-std::string DragIdentification::repr() const {
-  return "DragIdentification(b_w=" + format_double(b_w) + ", b_x=" + format_double(b_x) +
-         ", b_y=" + format_double(b_y) + ", b_z=" + format_double(b_z) + ", lever_x=" + format_double(lever_x) +
-         ", lever_y=" + format_double(lever_y) + ", hover_amplitude=" + format_double(hover_amplitude) + ")";
 }
 
 DragIdentification identify_drag(const FlappingParams& p) {
@@ -405,12 +375,6 @@ Drive DriveMap::to_drive(const Input& u, int* saturated) const {
   return L.apply(out, saturated);
 }
 
-std::string DriveMap::repr() const {
-  return "DriveMap(hover_amplitude=" + format_double(hover_.amplitude) + ", thrust=[" + format_double(T_min_) + ", " +
-         format_double(T_max_) + "] m/s^2, torque_max=" + format_matrix(tau_max_.transpose()) +
-         " N m, residual_rms=" + format_matrix(rms_.transpose()) + ")";
-}
-
 // ---------------------------------------------------------------------------------------
 // Closed loop
 
@@ -427,23 +391,6 @@ void FlappingOptions::validate() const {
   require_positive(divergence_limit, "options.divergence_limit");
 }
 
-std::string FlappingOptions::repr() const {
-  return "FlappingOptions(t_final=" + format_double(t_final) + ", sampling='" +
-         (sampling == StateSampling::Instant ? "instant" : "stroke_mean") +
-         "', strokes_per_update=" + std::to_string(strokes_per_update) +
-         ", start_on_stroke=" + (start_on_stroke ? "True" : "False") +
-         ", outputs_per_stroke=" + std::to_string(outputs_per_stroke) + ", rtol=" + format_double(rtol) +
-         ", atol=" + format_double(atol) + ", max_steps=" + std::to_string(max_steps) +
-         ", divergence_limit=" + format_double(divergence_limit) + ")";
-}
-
-std::string FlappingResult::repr() const {
-  return "FlappingResult(success=" + std::string(success ? "True" : "False") +
-         ", n_outputs=" + std::to_string(t.size()) + ", n_updates=" + std::to_string(update_t.size()) +
-         ", saturated_updates=" + std::to_string(saturated_updates) + ", steps=" + std::to_string(steps) +
-         (message.empty() ? "" : ", message='" + message + "'") + ")";
-}
-
 FlappingSimulator::FlappingSimulator(const FlappingParams& plant, const DriveMap& map, const VcpController& controller,
                                      ControllerKind kind, ReferenceTrajectory reference, FlappingOptions options)
     : plant_(plant),
@@ -458,11 +405,6 @@ FlappingSimulator::FlappingSimulator(const FlappingParams& plant, const DriveMap
     throw_invalid("map was calibrated for " + format_double(map_.params().frequency) + " Hz, chord " +
                   format_double(map_.params().wing.mean_chord) + " m; the plant flaps at " +
                   format_double(plant_.frequency) + " Hz, chord " + format_double(plant_.wing.mean_chord) + " m");
-}
-
-std::string FlappingSimulator::repr() const {
-  return "FlappingSimulator(frequency=" + format_double(plant_.frequency) + ", kind='" +
-         (kind_ == ControllerKind::Pfl ? "pfl" : "adaptive") + "', options=" + options_.repr() + ")";
 }
 
 namespace {

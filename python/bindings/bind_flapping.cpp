@@ -10,6 +10,7 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "enums.hpp"
+#include "fields_binding.hpp"
 #include "vcpflight/flapping.hpp"
 #include "vcpflight/validation.hpp"
 
@@ -64,35 +65,12 @@ void bind_state_arrays(py::class_<FlappingResult>& c, const char* prefix, std::v
 }  // namespace
 
 void bind_flapping(py::module_& m) {
-  const WingParams w0;
-  py::class_<WingParams>(m, "WingParams",
-                         "One wing (both are equal) and the air, SI units: hinge-to-tip length [m], mean chord [m] of\n"
-                         "the half-elliptic chord distribution, lateral hinge offset [m], mid-stroke pitch from the\n"
-                         "vertical [rad], pitch-flip sharpness [-], blade elements, air density [kg/m^3].")
-      .def(py::init([](double length, double mean_chord, double hinge_y, double pitch_amplitude, double pitch_sharpness,
-                       int elements, double air_density) {
-             WingParams w;
-             w.length = length;
-             w.mean_chord = mean_chord;
-             w.hinge_y = hinge_y;
-             w.pitch_amplitude = pitch_amplitude;
-             w.pitch_sharpness = pitch_sharpness;
-             w.elements = elements;
-             w.air_density = air_density;
-             w.validate();
-             return w;
-           }),
-           py::arg("length") = w0.length, py::arg("mean_chord") = w0.mean_chord, py::arg("hinge_y") = w0.hinge_y,
-           py::arg("pitch_amplitude") = w0.pitch_amplitude, py::arg("pitch_sharpness") = w0.pitch_sharpness,
-           py::arg("elements") = w0.elements, py::arg("air_density") = w0.air_density)
-      .def_readonly("length", &WingParams::length)
-      .def_readonly("mean_chord", &WingParams::mean_chord)
-      .def_readonly("hinge_y", &WingParams::hinge_y)
-      .def_readonly("pitch_amplitude", &WingParams::pitch_amplitude)
-      .def_readonly("pitch_sharpness", &WingParams::pitch_sharpness)
-      .def_readonly("elements", &WingParams::elements)
-      .def_readonly("air_density", &WingParams::air_density)
-      .def("__repr__", &WingParams::repr);
+  py::class_<WingParams> wing(
+      m, "WingParams",
+      "One wing (both are equal) and the air, SI units: hinge-to-tip length [m], mean chord [m] of\n"
+      "the half-elliptic chord distribution, lateral hinge offset [m], mid-stroke pitch from the\n"
+      "vertical [rad], pitch-flip sharpness [-], blade elements, air density [kg/m^3].");
+  def_fields(wing);
 
   py::class_<Drive>(m, "Drive",
                     "The drive of one stroke: mean peak-to-peak amplitude [rad], left-minus-right amplitude [rad],\n"
@@ -112,55 +90,26 @@ void bind_flapping(py::module_& m) {
       .def_readonly("differential", &Drive::differential)
       .def_readonly("bias", &Drive::bias)
       .def_readonly("split", &Drive::split)
-      .def("__repr__", &Drive::repr);
+      .def("__repr__", [](const Drive& d) {
+        return composed_repr("Drive", {{"amplitude", py::cast(d.amplitude)},
+                                       {"differential", py::cast(d.differential)},
+                                       {"bias", py::cast(d.bias)},
+                                       {"split", py::cast(d.split)}});
+      });
 
-  const DriveLimits l0;
-  py::class_<DriveLimits>(
-      m, "DriveLimits", "Limits of the drive: amplitude range [rad], |differential| [rad], |bias| [rad], |split| [-].")
-      .def(py::init([](double amplitude_min, double amplitude_max, double differential_max, double bias_max,
-                       double split_max) {
-             DriveLimits l;
-             l.amplitude_min = amplitude_min;
-             l.amplitude_max = amplitude_max;
-             l.differential_max = differential_max;
-             l.bias_max = bias_max;
-             l.split_max = split_max;
-             l.validate();
-             return l;
-           }),
-           py::arg("amplitude_min") = l0.amplitude_min, py::arg("amplitude_max") = l0.amplitude_max,
-           py::arg("differential_max") = l0.differential_max, py::arg("bias_max") = l0.bias_max,
-           py::arg("split_max") = l0.split_max)
-      .def_readonly("amplitude_min", &DriveLimits::amplitude_min)
-      .def_readonly("amplitude_max", &DriveLimits::amplitude_max)
-      .def_readonly("differential_max", &DriveLimits::differential_max)
-      .def_readonly("bias_max", &DriveLimits::bias_max)
-      .def_readonly("split_max", &DriveLimits::split_max)
-      .def("__repr__", &DriveLimits::repr);
+  py::class_<DriveLimits> limits(
+      m, "DriveLimits", "Limits of the drive: amplitude range [rad], |differential| [rad], |bias| [rad], |split| [-].");
+  def_fields(limits);
 
-  py::class_<FlappingParams>(
+  py::class_<FlappingParams> params(
       m, "FlappingParams",
       "The per-stroke plant: body (VehicleParams; its b_w is unused), wing, flapping frequency [Hz],\n"
-      "drive limits. Default: the RoboBee preset (81 mg, the paper's inertia, l = 9 mm, 120 Hz).")
-      .def(py::init([](const VehicleParams* body, const WingParams* wing, double frequency, const DriveLimits* limits) {
-             FlappingParams p;
-             if (body) p.body = *body;
-             if (wing) p.wing = *wing;
-             p.frequency = frequency;
-             if (limits) p.limits = *limits;
-             p.validate();
-             return p;
-           }),
-           py::arg("body") = nullptr, py::arg("wing") = nullptr, py::arg("frequency") = FlappingParams().frequency,
-           py::arg("limits") = nullptr)
+      "drive limits. Default: the RoboBee preset (81 mg, the paper's inertia, l = 9 mm, 120 Hz).");
+  def_fields(params)
       .def_static("robobee", &FlappingParams::robobee)
-      .def("at_frequency", &FlappingParams::at_frequency, py::arg("f"),
-           "The same vehicle at f [Hz] with the chord scaled by (f0/f)^2: every averaged wrench unchanged, b_w ~ f0/f.")
-      .def_readonly("body", &FlappingParams::body)
-      .def_readonly("wing", &FlappingParams::wing)
-      .def_readonly("frequency", &FlappingParams::frequency)
-      .def_readonly("limits", &FlappingParams::limits)
-      .def("__repr__", &FlappingParams::repr);
+      .def(
+          "at_frequency", &FlappingParams::at_frequency, py::arg("f"),
+          "The same vehicle at f [Hz] with the chord scaled by (f0/f)^2: every averaged wrench unchanged, b_w ~ f0/f.");
 
   m.def("dickinson_lift", &dickinson_lift, py::arg("alpha"),
         "Dickinson et al. (1999) C_L at angle of attack alpha [rad].");
@@ -207,7 +156,15 @@ void bind_flapping(py::module_& m) {
       .def_readonly("torque_lever_x", &DragIdentification::torque_lever_x)
       .def_readonly("torque_lever_y", &DragIdentification::torque_lever_y)
       .def_readonly("hover_amplitude", &DragIdentification::hover_amplitude)
-      .def("__repr__", &DragIdentification::repr);
+      .def("__repr__", [](const DragIdentification& d) {
+        return composed_repr("DragIdentification", {{"b_w", py::cast(d.b_w)},
+                                                    {"b_x", py::cast(d.b_x)},
+                                                    {"b_y", py::cast(d.b_y)},
+                                                    {"b_z", py::cast(d.b_z)},
+                                                    {"lever_x", py::cast(d.lever_x)},
+                                                    {"lever_y", py::cast(d.lever_y)},
+                                                    {"hover_amplitude", py::cast(d.hover_amplitude)}});
+      });
   m.def("identify_drag", &identify_drag, py::arg("params"), "Identify b_w (and the levers of (5)-(6)) from the plant.");
 
   py::class_<DriveMap>(
@@ -238,36 +195,16 @@ void bind_flapping(py::module_& m) {
       .def_property_readonly("thrust_max", &DriveMap::thrust_max)
       .def_property_readonly("torque_max", &DriveMap::torque_max)
       .def_property_readonly("params", &DriveMap::params)
-      .def("__repr__", &DriveMap::repr);
+      .def("__repr__", [](const DriveMap& d) {
+        return composed_repr("DriveMap", {{"hover_amplitude", py::cast(d.hover().amplitude)},
+                                          {"thrust_min", py::cast(d.thrust_min())},
+                                          {"thrust_max", py::cast(d.thrust_max())},
+                                          {"torque_max", py::cast(d.torque_max()).attr("tolist")()},
+                                          {"residual_rms", py::cast(Vec4(d.residual_rms())).attr("tolist")()}});
+      });
 
-  const FlappingOptions o0;
-  py::class_<FlappingOptions>(m, "FlappingOptions", "Options of a closed-loop flapping run (SI units).")
-      .def(py::init([](double t_final, EnumArg<StateSampling> sampling, bool start_on_stroke, int strokes_per_update,
-                       int outputs_per_stroke, double rtol, double atol, long max_steps, double divergence_limit) {
-             FlappingOptions o;
-             o.t_final = t_final;
-             o.start_on_stroke = start_on_stroke;
-             o.sampling = enum_arg<StateSampling>(sampling, "sampling");
-             o.strokes_per_update = strokes_per_update;
-             o.outputs_per_stroke = outputs_per_stroke;
-             o.rtol = rtol;
-             o.atol = atol;
-             o.max_steps = max_steps;
-             o.divergence_limit = divergence_limit;
-             o.validate();
-             return o;
-           }),
-           py::arg("t_final") = o0.t_final,
-           py::arg_v("sampling", StateSampling::StrokeMean, "StateSampling.stroke_mean"),
-           py::arg("start_on_stroke") = true, py::arg("strokes_per_update") = o0.strokes_per_update,
-           py::arg("outputs_per_stroke") = o0.outputs_per_stroke, py::arg("rtol") = o0.rtol, py::arg("atol") = o0.atol,
-           py::arg("max_steps") = o0.max_steps, py::arg("divergence_limit") = o0.divergence_limit)
-      .def_readonly("t_final", &FlappingOptions::t_final)
-      .def_readonly("sampling", &FlappingOptions::sampling)
-      .def_readonly("start_on_stroke", &FlappingOptions::start_on_stroke)
-      .def_readonly("strokes_per_update", &FlappingOptions::strokes_per_update)
-      .def_readonly("outputs_per_stroke", &FlappingOptions::outputs_per_stroke)
-      .def("__repr__", &FlappingOptions::repr);
+  py::class_<FlappingOptions> options(m, "FlappingOptions", "Options of a closed-loop flapping run (SI units).");
+  def_fields(options);
 
   py::class_<FlappingResult> res(
       m, "FlappingResult",
@@ -297,7 +234,14 @@ void bind_flapping(py::module_& m) {
       .def_readonly("wall_time", &FlappingResult::wall_time)
       .def_readonly("success", &FlappingResult::success)
       .def_readonly("message", &FlappingResult::message)
-      .def("__repr__", &FlappingResult::repr);
+      .def("__repr__", [](const FlappingResult& r) {
+        return composed_repr("FlappingResult", {{"success", py::cast(r.success)},
+                                                {"n_outputs", py::cast(r.t.size())},
+                                                {"n_updates", py::cast(r.update_t.size())},
+                                                {"saturated_updates", py::cast(r.saturated_updates)},
+                                                {"steps", py::cast(r.steps)},
+                                                {"message", py::cast(r.message)}});
+      });
   bind_state_arrays(res, "", &FlappingResult::x);
   bind_state_arrays(res, "update_", &FlappingResult::update_x);
   bind_state_arrays(res, "seen_", &FlappingResult::update_seen);
@@ -332,7 +276,11 @@ void bind_flapping(py::module_& m) {
           py::arg("x0"), py::arg("drive"), "The drive held from x0 for options.t_final.")
       .def_property_readonly("plant", &FlappingSimulator::plant)
       .def_property_readonly("options", &FlappingSimulator::options)
-      .def("__repr__", &FlappingSimulator::repr);
+      .def("__repr__", [](const FlappingSimulator& s) {
+        return composed_repr("FlappingSimulator", {{"frequency", py::cast(s.plant().frequency)},
+                                                   {"kind", py::str(enum_name(s.kind()))},
+                                                   {"options", py::cast(s.options())}});
+      });
 }
 
 }  // namespace vcpflight::bindings

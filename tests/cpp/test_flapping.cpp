@@ -4,6 +4,7 @@
 // against the averaged closed loop (1)-(6) as the flapping frequency grows.
 #include <cmath>
 #include <cstdio>
+#include <type_traits>
 
 #include <gtest/gtest.h>
 
@@ -161,8 +162,9 @@ TEST(Flapping, DriveMapReproducesTheCycleAveragedWrench) {
     EXPECT_LT(std::abs(fit(0) - u(0)), 1e-9 * g);
     EXPECT_LT((fit.tail<3>() - u.tail<3>()).norm(), 1e-9 * tmax.norm());
     const Wrench w = cycle_average(p, d);
-    EXPECT_LT(std::abs(w.force.z() / p.body.m - u(0)), 0.01 * g) << d.repr();
-    for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(w.torque(i) - u(1 + i)), 0.1 * tmax(i)) << i << " " << d.repr();
+    EXPECT_LT(std::abs(w.force.z() / p.body.m - u(0)), 0.01 * g) << d.vec().transpose();
+    for (int i = 0; i < 3; ++i)
+      EXPECT_LT(std::abs(w.torque(i) - u(1 + i)), 0.1 * tmax(i)) << i << " " << d.vec().transpose();
   }
   // The fit's residual over the actuator range is small against the range it covers.
   for (int c = 0; c < 4; ++c) EXPECT_LT(map.residual_rms()(c), 0.05 * map.range()(c)) << c;
@@ -194,6 +196,49 @@ TEST(Flapping, BadArgumentsAreRejectedWithTheRule) {
   FlappingOptions o;
   o.outputs_per_stroke = 2;  // too few for the stroke mean
   EXPECT_THROW(o.validate(), InvalidArgument);
+}
+
+// The flat value types' field lists: the equality generated from each list sees a change in any
+// one field (bool negated, enum swapped, number doubled plus one).
+template <class S>
+void expect_equality_sees_every_field(const S& base) {
+  for_each_field<S>([&](const auto& f) {
+    S changed = base;
+    auto& v = f.get(changed);
+    using T = std::decay_t<decltype(v)>;
+    if constexpr (std::is_same_v<T, bool>)
+      v = !v;
+    else if constexpr (std::is_enum_v<T>)
+      v = static_cast<T>(1 - static_cast<int>(v));
+    else
+      v = v * 2 + 1;
+    EXPECT_FALSE(changed == base) << f.name;
+    EXPECT_TRUE(changed != base) << f.name;
+  });
+  EXPECT_TRUE(S(base) == base);
+}
+
+TEST(Flapping, FieldListEqualitySeesAChangeInEveryField) {
+  expect_equality_sees_every_field(WingParams{});
+  expect_equality_sees_every_field(DriveLimits{});
+  expect_equality_sees_every_field(FlappingOptions{});
+  // each list as long as its struct has members (counted in flapping.hpp)
+  EXPECT_EQ(field_count<WingParams>(), 7u);
+  EXPECT_EQ(field_count<DriveLimits>(), 5u);
+  EXPECT_EQ(field_count<FlappingOptions>(), 9u);
+  // FlappingParams compares its nested values by their own fields, three levels down included.
+  const FlappingParams p = FlappingParams::robobee();
+  EXPECT_TRUE(p == FlappingParams{});
+  FlappingParams q = p;
+  q.body.torque_bias.z() = 1e-300;
+  EXPECT_TRUE(q != p);
+  q = p;
+  q.wing.elements += 1;
+  EXPECT_TRUE(q != p);
+  q = p;
+  q.limits.split_max = std::nextafter(p.limits.split_max, 1.0);
+  EXPECT_TRUE(q != p);
+  EXPECT_TRUE(p.at_frequency(240.0) != p && p.at_frequency(120.0) == p);
 }
 
 // Per-stroke closed loop (PFL, pitch tilt of 20 deg, motion in the x-z plane where the

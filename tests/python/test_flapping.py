@@ -1,12 +1,14 @@
 """The per-stroke flapping-wing plant from Python: blade-element forces against a span integral
-by SciPy, the identified drag and hover, the drive map, argument checks, and a small run of the
-flapping study and its command line."""
+by SciPy, the identified drag and hover, the drive map, argument checks, the value types
+generated from their field lists (pickle, replace, evaluable repr), the reprs of the other types,
+and a small run of the flapping study and its command line."""
 
 from __future__ import annotations
 
 import csv
 import json
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -79,6 +81,160 @@ def test_drive_map_inverts_the_fit_and_reports_saturation():
 def test_bad_arguments_raise_value_error_naming_them(make, words):
     with pytest.raises(ValueError, match=words):
         make()
+
+
+# (type, an example differing from the default in fields of every kind the type has)
+VALUE_EXAMPLES = [
+    (vf.WingParams, vf.WingParams(length=12e-3, mean_chord=3.2e-3, hinge_y=0.0, elements=20)),
+    (vf.DriveLimits, vf.DriveLimits(amplitude_max=2.4, differential_max=0.3, split_max=0.2)),
+    (
+        vf.FlappingParams,
+        vf.FlappingParams(
+            body=vf.VehicleParams(m=90e-6, torque_bias=[1e-9, 0, 0]),
+            wing=vf.WingParams(pitch_sharpness=3.0),
+            frequency=150.0,
+            limits=vf.DriveLimits(bias_max=0.2),
+        ),
+    ),
+    (
+        vf.FlappingOptions,
+        vf.FlappingOptions(
+            t_final=0.5, sampling="instant", start_on_stroke=False, strokes_per_update=2, max_steps=5000
+        ),
+    ),
+]
+VALUE_IDS = [t.__name__ for t, _ in VALUE_EXAMPLES]
+EVAL_NAMESPACE = {**{n: getattr(vf, n) for n in vf.__all__}, "inf": math.inf, "nan": math.nan}
+
+
+@pytest.mark.parametrize(("cls", "example"), VALUE_EXAMPLES, ids=VALUE_IDS)
+def test_flapping_value_pickles_and_evaluates_its_repr_to_an_equal_value(cls, example):
+    assert example != cls()
+    back = pickle.loads(pickle.dumps(example))
+    assert type(back) is cls and back == example
+    assert eval(repr(example), EVAL_NAMESPACE) == example  # noqa: S307 (the test's own repr)
+    assert eval(repr(cls()), EVAL_NAMESPACE) == cls()  # noqa: S307
+    assert repr(example).startswith(cls.__name__ + "(")
+
+
+@pytest.mark.parametrize(("cls", "example"), VALUE_EXAMPLES, ids=VALUE_IDS)
+def test_flapping_value_state_names_every_field_and_replace_rebuilds_it(cls, example):
+    state = example.__getstate__()
+    assert cls().replace(**state) == example and cls(**state) == example
+    assert all(np.all(getattr(example, k) == v) for k, v in state.items())
+    assert example.replace() == example
+    with pytest.raises(TypeError, match="replace\\(\\) got an unexpected keyword argument 'no_such_field'"):
+        example.replace(no_such_field=1)
+
+
+def test_flapping_values_keep_their_keywords_and_defaults():
+    w = vf.WingParams()
+    assert (w.length, w.mean_chord, w.hinge_y, w.elements, w.air_density) == (
+        13e-3,
+        3.5e-3,
+        1.5e-3,
+        12,
+        1.225,
+    )
+    assert w.pitch_amplitude == pytest.approx(math.radians(55.0), rel=1e-15) and w.pitch_sharpness == 2.5
+    lim = vf.DriveLimits()
+    assert (lim.amplitude_min, lim.amplitude_max, lim.differential_max, lim.bias_max, lim.split_max) == (
+        0.5,
+        2.6,
+        0.4,
+        0.3,
+        0.25,
+    )
+    p = vf.FlappingParams()
+    assert p == vf.FlappingParams.robobee() and p.frequency == 120.0
+    assert p.body == vf.VehicleParams.robobee() and p.wing == w and p.limits == lim
+    # None stands for the default of a nested value, as before
+    assert vf.FlappingParams(body=None, wing=None, limits=None) == p
+    o = vf.FlappingOptions()
+    assert (o.t_final, o.sampling, o.start_on_stroke, o.strokes_per_update, o.outputs_per_stroke) == (
+        2.0,
+        vf.StateSampling.stroke_mean,
+        True,
+        1,
+        8,
+    )
+    assert (o.rtol, o.atol, o.max_steps, o.divergence_limit) == (1e-6, 1e-8, 20000, 1e3)
+    assert p.at_frequency(240.0) == p.replace(wing=w.replace(mean_chord=w.mean_chord / 4), frequency=240.0)
+
+
+@pytest.mark.parametrize(
+    "make, error, words",
+    [
+        (
+            lambda: vf.WingParams().replace(elements=0),
+            ValueError,
+            r"wing\.elements must lie in \[1, 256\], got 0",
+        ),
+        (
+            lambda: vf.WingParams().replace(elements="12"),
+            TypeError,
+            "elements must be .*, got an object of type str",
+        ),
+        (lambda: vf.DriveLimits(amplitude_max=0.4), ValueError, "limits.amplitude_max must lie in"),
+        (
+            lambda: vf.FlappingParams().replace(wing=3.0),
+            TypeError,
+            "wing must be .*, got an object of type float",
+        ),
+        (lambda: vf.FlappingParams().replace(frequency=-1.0), ValueError, "frequency"),
+        (
+            lambda: vf.FlappingOptions().replace(max_steps=0),
+            ValueError,
+            "options.max_steps must be >= 1, got 0",
+        ),
+        (
+            lambda: vf.FlappingOptions(sampling="stroke_mean", outputs_per_stroke=2),
+            ValueError,
+            "options.outputs_per_stroke must be >= 1 \\(>= 4 for sampling 'stroke_mean'\\), got 2",
+        ),
+        (
+            lambda: vf.FlappingOptions().replace(sampling=1),
+            TypeError,
+            "sampling must be a StateSampling or one of 'instant', 'stroke_mean', got an object of type int",
+        ),
+        (lambda: vf.FlappingOptions(2.0), TypeError, "incompatible constructor arguments"),  # keywords only
+    ],
+)
+def test_flapping_value_errors_name_the_argument(make, error, words):
+    with pytest.raises(error, match=words):
+        make()
+
+
+def test_drive_repr_evaluates_to_the_same_drive():
+    d = vf.Drive(amplitude=1.5, differential=-0.1, bias=0.05, split=1 / 3)
+    assert repr(d) == f"Drive(amplitude=1.5, differential=-0.1, bias=0.05, split={1 / 3!r})"
+    back = eval(repr(d), EVAL_NAMESPACE)  # noqa: S307 (the test's own repr)
+    assert (back.amplitude, back.differential, back.bias, back.split) == (1.5, -0.1, 0.05, 1 / 3)
+
+
+def test_reprs_of_the_identification_map_result_and_simulator_show_their_values():
+    p = vf.FlappingParams.robobee()
+    ident = vf.identify_drag(p)
+    assert repr(ident) == (
+        f"DragIdentification(b_w={ident.b_w!r}, b_x={ident.b_x!r}, b_y={ident.b_y!r}, b_z={ident.b_z!r}, "
+        f"lever_x={ident.lever_x!r}, lever_y={ident.lever_y!r}, hover_amplitude={ident.hover_amplitude!r})"
+    )
+    m = vf.DriveMap(p, grid=3)
+    assert repr(m) == (
+        f"DriveMap(hover_amplitude={m.hover.amplitude!r}, thrust_min={m.thrust_min!r}, "
+        f"thrust_max={m.thrust_max!r}, torque_max={m.torque_max.tolist()!r}, "
+        f"residual_rms={m.residual_rms.tolist()!r})"
+    )
+    model = p.body.replace(b_w=ident.b_w)
+    options = vf.FlappingOptions(t_final=5 / p.frequency)
+    sim = vf.FlappingSimulator(p, m, vf.VcpController(model, vf.Gains()), "adaptive", options=options)
+    assert repr(sim) == f"FlappingSimulator(frequency=120.0, kind='adaptive', options={options!r})"
+    r = sim.run_open_loop(vf.State(), m.hover)
+    assert r.success
+    assert repr(r) == (
+        f"FlappingResult(success=True, n_outputs={len(r.t)}, n_updates={len(r.update_t)}, "
+        f"saturated_updates={r.saturated_updates}, steps={r.steps}, message={r.message!r})"
+    )
 
 
 def test_small_flapping_study_writes_tables_trajectories_and_figures(tmp_path):

@@ -45,6 +45,7 @@
 
 #include "vcpflight/controller.hpp"
 #include "vcpflight/dynamics.hpp"
+#include "vcpflight/fields.hpp"
 #include "vcpflight/params.hpp"
 #include "vcpflight/simulator.hpp"
 #include "vcpflight/trajectory.hpp"
@@ -78,7 +79,21 @@ struct WingParams {
   double air_density = 1.225;
   static constexpr int kMaxElements = 256;
   void validate() const;
-  std::string repr() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("length", &WingParams::length, "hinge-to-tip length R [m], > 0"),
+        field("mean_chord", &WingParams::mean_chord, "mean chord cbar = area / R of the half-elliptic chord [m], > 0"),
+        field("hinge_y", &WingParams::hinge_y, "lateral offset of each hinge from the body x-z plane [m], >= 0"),
+        field("pitch_amplitude", &WingParams::pitch_amplitude,
+              "mid-stroke wing pitch psi_m from the vertical [rad], in (0, pi/2)"),
+        field("pitch_sharpness", &WingParams::pitch_sharpness, "sharpness C of the pitch flip at reversal [-], > 0"),
+        field("elements", &WingParams::elements, "blade elements per wing, in [1, 256]"),
+        field("air_density", &WingParams::air_density, "air density [kg/m^3], > 0"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(WingParams)
 };
 
 /// The drive of one stroke: what a RoboBee controller changes from one stroke to the next.
@@ -90,7 +105,6 @@ struct Drive {
   Vec4 vec() const { return Vec4(amplitude, differential, bias, split); }
   static Drive from_vec(const Vec4& d);
   void validate(const char* name = "drive") const;
-  std::string repr() const;
 };
 
 /// Limits of the drive (the actuators' range). Assumed values, RoboBee-class.
@@ -103,7 +117,19 @@ struct DriveLimits {
   Drive apply(const Drive& d,
               int* saturated = nullptr) const;  ///< clipped; saturated: bit i set if channel i was clipped
   void validate() const;
-  std::string repr() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("amplitude_min", &DriveLimits::amplitude_min, "smallest stroke amplitude [rad], > 0"),
+        field("amplitude_max", &DriveLimits::amplitude_max, "largest stroke amplitude [rad], in (amplitude_min, pi]"),
+        field("differential_max", &DriveLimits::differential_max,
+              "largest |differential| [rad], in [0, 2 amplitude_min)"),
+        field("bias_max", &DriveLimits::bias_max, "largest |bias| [rad], >= 0"),
+        field("split_max", &DriveLimits::split_max, "largest |split| [-], in [0, 1)"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(DriveLimits)
 };
 
 /// The per-stroke plant: body, wings, flapping frequency, drive limits.
@@ -119,7 +145,16 @@ struct FlappingParams {
   /// (forces scale with chord x f^2). The drag coefficient b_w then scales as about f0 / f.
   FlappingParams at_frequency(double f) const;
   void validate() const;
-  std::string repr() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(field("body", &FlappingParams::body, "the rigid body: m, inertia, l, g (its b_w is unused)"),
+                           field("wing", &FlappingParams::wing, "one wing (both are equal) and the air"),
+                           field("frequency", &FlappingParams::frequency, "flapping frequency f [Hz], > 0"),
+                           field("limits", &FlappingParams::limits, "limits of the drive"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(FlappingParams)
 };
 
 /// A wrench in the body frame.
@@ -169,7 +204,6 @@ struct DragIdentification {
   double torque_lever_x = 0;         ///< (dtau_y/dv_x)/(-b_x): (6) says l [m]
   double torque_lever_y = 0;         ///< (dtau_x/dv_y)/b_y: (6) says l [m]
   double hover_amplitude = 0;        ///< [rad]
-  std::string repr() const;
 };
 DragIdentification identify_drag(const FlappingParams& p);
 
@@ -201,7 +235,6 @@ class DriveMap {
   double thrust_max() const { return T_max_; }
   Vec3 torque_max() const { return tau_max_; }
   const FlappingParams& params() const { return p_; }
-  std::string repr() const;
 
  private:
   FlappingParams p_;
@@ -239,7 +272,25 @@ struct FlappingOptions {
   long max_steps = 20000;         ///< CVODE steps per stroke, > 0
   double divergence_limit = 1e3;  ///< the run stops when |r|, |v| or |omega| reaches this, > 0
   void validate() const;
-  std::string repr() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings (in the order of the Python constructor's keywords).
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("t_final", &FlappingOptions::t_final, "end time [s], > 0"),
+        field("sampling", &FlappingOptions::sampling, "what state the controller reads at an update"),
+        field("start_on_stroke", &FlappingOptions::start_on_stroke,
+              "x0 is the stroke-mean state and the plant starts on the stroke (False: x0 is instantaneous)"),
+        field("strokes_per_update", &FlappingOptions::strokes_per_update, "controller sampled every n strokes, >= 1"),
+        field("outputs_per_stroke", &FlappingOptions::outputs_per_stroke,
+              "dense outputs per stroke, >= 1 (>= 4 for sampling 'stroke_mean')"),
+        field("rtol", &FlappingOptions::rtol, "CVODE relative tolerance, > 0"),
+        field("atol", &FlappingOptions::atol, "absolute tolerance on r [m], q, v [m/s], omega [rad/s], > 0"),
+        field("max_steps", &FlappingOptions::max_steps, "CVODE steps per stroke, >= 1"),
+        field("divergence_limit", &FlappingOptions::divergence_limit,
+              "the run stops when |r|, |v| or |omega| reaches this, > 0"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(FlappingOptions)
 };
 
 /// The result of a closed-loop flapping run: dense outputs and one record per controller update.
@@ -260,7 +311,6 @@ struct FlappingResult {
   double wall_time = 0.0;  ///< [s]
   bool success = true;
   std::string message;
-  std::string repr() const;
 };
 
 /// Closed loop of the per-stroke plant and a VCP controller: at t_k = k n / f the controller
@@ -282,7 +332,6 @@ class FlappingSimulator {
   const VcpController& controller() const { return controller_; }
   ControllerKind kind() const { return kind_; }
   const FlappingOptions& options() const { return options_; }
-  std::string repr() const;
 
  private:
   FlappingResult simulate(const State& x0, double b_hat0, const Drive* fixed) const;

@@ -2759,31 +2759,64 @@ class WingParams:
     the half-elliptic chord distribution, lateral hinge offset [m], mid-stroke pitch from the
     vertical [rad], pitch-flip sharpness [-], blade elements, air density [kg/m^3].
     """
-    def __init__(self, length: typing.SupportsFloat | typing.SupportsIndex = 0.013, mean_chord: typing.SupportsFloat | typing.SupportsIndex = 0.0035, hinge_y: typing.SupportsFloat | typing.SupportsIndex = 0.0015, pitch_amplitude: typing.SupportsFloat | typing.SupportsIndex = 0.9599310885968813, pitch_sharpness: typing.SupportsFloat | typing.SupportsIndex = 2.5, elements: typing.SupportsInt | typing.SupportsIndex = 12, air_density: typing.SupportsFloat | typing.SupportsIndex = 1.225) -> None:
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
         ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, length: typing.SupportsFloat | typing.SupportsIndex = 0.013, mean_chord: typing.SupportsFloat | typing.SupportsIndex = 0.0035, hinge_y: typing.SupportsFloat | typing.SupportsIndex = 0.0015, pitch_amplitude: typing.SupportsFloat | typing.SupportsIndex = 0.9599310885968813, pitch_sharpness: typing.SupportsFloat | typing.SupportsIndex = 2.5, elements: typing.SupportsInt | typing.SupportsIndex = 12, air_density: typing.SupportsFloat | typing.SupportsIndex = 1.225) -> None:
+        """
+        length: hinge-to-tip length R [m], > 0
+        mean_chord: mean chord cbar = area / R of the half-elliptic chord [m], > 0
+        hinge_y: lateral offset of each hinge from the body x-z plane [m], >= 0
+        pitch_amplitude: mid-stroke wing pitch psi_m from the vertical [rad], in (0, pi/2)
+        pitch_sharpness: sharpness C of the pitch flip at reversal [-], > 0
+        elements: blade elements per wing, in [1, 256]
+        air_density: air density [kg/m^3], > 0
+        """
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def replace(self, **kwargs) -> WingParams:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def air_density(self) -> float:
-        ...
+        """
+        air density [kg/m^3], > 0
+        """
     @property
     def elements(self) -> int:
-        ...
+        """
+        blade elements per wing, in [1, 256]
+        """
     @property
     def hinge_y(self) -> float:
-        ...
+        """
+        lateral offset of each hinge from the body x-z plane [m], >= 0
+        """
     @property
     def length(self) -> float:
-        ...
+        """
+        hinge-to-tip length R [m], > 0
+        """
     @property
     def mean_chord(self) -> float:
-        ...
+        """
+        mean chord cbar = area / R of the half-elliptic chord [m], > 0
+        """
     @property
     def pitch_amplitude(self) -> float:
-        ...
+        """
+        mid-stroke wing pitch psi_m from the vertical [rad], in (0, pi/2)
+        """
     @property
     def pitch_sharpness(self) -> float:
-        ...
+        """
+        sharpness C of the pitch flip at reversal [-], > 0
+        """
 class Drive:
     """
     The drive of one stroke: mean peak-to-peak amplitude [rad], left-minus-right amplitude [rad],
@@ -2809,53 +2842,104 @@ class DriveLimits:
     """
     Limits of the drive: amplitude range [rad], |differential| [rad], |bias| [rad], |split| [-].
     """
-    def __init__(self, amplitude_min: typing.SupportsFloat | typing.SupportsIndex = 0.5, amplitude_max: typing.SupportsFloat | typing.SupportsIndex = 2.6, differential_max: typing.SupportsFloat | typing.SupportsIndex = 0.4, bias_max: typing.SupportsFloat | typing.SupportsIndex = 0.3, split_max: typing.SupportsFloat | typing.SupportsIndex = 0.25) -> None:
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
         ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, amplitude_min: typing.SupportsFloat | typing.SupportsIndex = 0.5, amplitude_max: typing.SupportsFloat | typing.SupportsIndex = 2.6, differential_max: typing.SupportsFloat | typing.SupportsIndex = 0.4, bias_max: typing.SupportsFloat | typing.SupportsIndex = 0.3, split_max: typing.SupportsFloat | typing.SupportsIndex = 0.25) -> None:
+        """
+        amplitude_min: smallest stroke amplitude [rad], > 0
+        amplitude_max: largest stroke amplitude [rad], in (amplitude_min, pi]
+        differential_max: largest |differential| [rad], in [0, 2 amplitude_min)
+        bias_max: largest |bias| [rad], >= 0
+        split_max: largest |split| [-], in [0, 1)
+        """
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def replace(self, **kwargs) -> DriveLimits:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def amplitude_max(self) -> float:
-        ...
+        """
+        largest stroke amplitude [rad], in (amplitude_min, pi]
+        """
     @property
     def amplitude_min(self) -> float:
-        ...
+        """
+        smallest stroke amplitude [rad], > 0
+        """
     @property
     def bias_max(self) -> float:
-        ...
+        """
+        largest |bias| [rad], >= 0
+        """
     @property
     def differential_max(self) -> float:
-        ...
+        """
+        largest |differential| [rad], in [0, 2 amplitude_min)
+        """
     @property
     def split_max(self) -> float:
-        ...
+        """
+        largest |split| [-], in [0, 1)
+        """
 class FlappingParams:
     """
     The per-stroke plant: body (VehicleParams; its b_w is unused), wing, flapping frequency [Hz],
     drive limits. Default: the RoboBee preset (81 mg, the paper's inertia, l = 9 mm, 120 Hz).
     """
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
     @staticmethod
     def robobee() -> FlappingParams:
         ...
-    def __init__(self, body: VehicleParams | None = None, wing: WingParams | None = None, frequency: typing.SupportsFloat | typing.SupportsIndex = 120.0, limits: DriveLimits | None = None) -> None:
+    def __eq__(self, other: typing.Any) -> bool:
         ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, body: VehicleParams = ..., wing: WingParams = ..., frequency: typing.SupportsFloat | typing.SupportsIndex = 120.0, limits: DriveLimits = ...) -> None:
+        """
+        body: the rigid body: m, inertia, l, g (its b_w is unused) (None: the default)
+        wing: one wing (both are equal) and the air (None: the default)
+        frequency: flapping frequency f [Hz], > 0
+        limits: limits of the drive (None: the default)
+        """
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def at_frequency(self, f: typing.SupportsFloat | typing.SupportsIndex) -> FlappingParams:
         """
         The same vehicle at f [Hz] with the chord scaled by (f0/f)^2: every averaged wrench unchanged, b_w ~ f0/f.
         """
+    def replace(self, **kwargs) -> FlappingParams:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def body(self) -> VehicleParams:
-        ...
+        """
+        the rigid body: m, inertia, l, g (its b_w is unused)
+        """
     @property
     def frequency(self) -> float:
-        ...
+        """
+        flapping frequency f [Hz], > 0
+        """
     @property
     def limits(self) -> DriveLimits:
-        ...
+        """
+        limits of the drive
+        """
     @property
     def wing(self) -> WingParams:
-        ...
+        """
+        one wing (both are equal) and the air
+        """
 class DragIdentification:
     """
     b_w identified from the plant: -dF_i/dv_i at the hover drive [N s/m], the levers of (5)-(6) [m].
@@ -2934,25 +3018,76 @@ class FlappingOptions:
     """
     Options of a closed-loop flapping run (SI units).
     """
-    def __init__(self, t_final: typing.SupportsFloat | typing.SupportsIndex = 2.0, sampling: StateSampling | str = ..., start_on_stroke: bool = True, strokes_per_update: typing.SupportsInt | typing.SupportsIndex = 1, outputs_per_stroke: typing.SupportsInt | typing.SupportsIndex = 8, rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, max_steps: typing.SupportsInt | typing.SupportsIndex = 20000, divergence_limit: typing.SupportsFloat | typing.SupportsIndex = 1000.0) -> None:
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
         ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, t_final: typing.SupportsFloat | typing.SupportsIndex = 2.0, sampling: StateSampling | str = ..., start_on_stroke: bool = True, strokes_per_update: typing.SupportsInt | typing.SupportsIndex = 1, outputs_per_stroke: typing.SupportsInt | typing.SupportsIndex = 8, rtol: typing.SupportsFloat | typing.SupportsIndex = 1e-06, atol: typing.SupportsFloat | typing.SupportsIndex = 1e-08, max_steps: typing.SupportsInt | typing.SupportsIndex = 20000, divergence_limit: typing.SupportsFloat | typing.SupportsIndex = 1000.0) -> None:
+        """
+        t_final: end time [s], > 0
+        sampling: what state the controller reads at an update
+        start_on_stroke: x0 is the stroke-mean state and the plant starts on the stroke (False: x0 is instantaneous)
+        strokes_per_update: controller sampled every n strokes, >= 1
+        outputs_per_stroke: dense outputs per stroke, >= 1 (>= 4 for sampling 'stroke_mean')
+        rtol: CVODE relative tolerance, > 0
+        atol: absolute tolerance on r [m], q, v [m/s], omega [rad/s], > 0
+        max_steps: CVODE steps per stroke, >= 1
+        divergence_limit: the run stops when |r|, |v| or |omega| reaches this, > 0
+        """
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def replace(self, **kwargs) -> FlappingOptions:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
+    @property
+    def atol(self) -> float:
+        """
+        absolute tolerance on r [m], q, v [m/s], omega [rad/s], > 0
+        """
+    @property
+    def divergence_limit(self) -> float:
+        """
+        the run stops when |r|, |v| or |omega| reaches this, > 0
+        """
+    @property
+    def max_steps(self) -> int:
+        """
+        CVODE steps per stroke, >= 1
+        """
     @property
     def outputs_per_stroke(self) -> int:
-        ...
+        """
+        dense outputs per stroke, >= 1 (>= 4 for sampling 'stroke_mean')
+        """
+    @property
+    def rtol(self) -> float:
+        """
+        CVODE relative tolerance, > 0
+        """
     @property
     def sampling(self) -> StateSampling:
-        ...
+        """
+        what state the controller reads at an update
+        """
     @property
     def start_on_stroke(self) -> bool:
-        ...
+        """
+        x0 is the stroke-mean state and the plant starts on the stroke (False: x0 is instantaneous)
+        """
     @property
     def strokes_per_update(self) -> int:
-        ...
+        """
+        controller sampled every n strokes, >= 1
+        """
     @property
     def t_final(self) -> float:
-        ...
+        """
+        end time [s], > 0
+        """
 class FlappingResult:
     """
     Dense outputs (t, r, R, v, omega) and one row per controller update (update_*, seen_*: the

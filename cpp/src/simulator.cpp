@@ -1100,7 +1100,11 @@ RunDigest Simulator::run_digest(const State& x0, std::optional<double> b_hat0, d
 // ---------------------------------------------------------------------------------------
 // The struct-of-arrays result's rows
 
-State SimulationResult::state(std::size_t i) const {
+namespace {
+// Row i of the state columns (r, R row-major, v, omega) as a State: the plant's states and the
+// estimates share this layout.
+State state_row(const SimulationResult::Rows<3>& r, const SimulationResult::Rows<9>& R,
+                const SimulationResult::Rows<3>& v, const SimulationResult::Rows<3>& omega, std::size_t i) {
   const auto k = static_cast<Eigen::Index>(i);
   State x;
   x.r = r.row(k).transpose();
@@ -1109,6 +1113,9 @@ State SimulationResult::state(std::size_t i) const {
   x.omega = omega.row(k).transpose();
   return x;
 }
+}  // namespace
+
+State SimulationResult::state(std::size_t i) const { return state_row(r, R, v, omega, i); }
 
 Input SimulationResult::input(std::size_t i) const { return u.row(static_cast<Eigen::Index>(i)).transpose(); }
 
@@ -1125,14 +1132,6 @@ InternalState SimulationResult::internal_state(std::size_t i) const {
   return z.row(static_cast<Eigen::Index>(i)).transpose();
 }
 
-State SimulationResult::estimate(std::size_t i) const {
-  const auto k = static_cast<Eigen::Index>(i);
-  State x;
-  x.r = r_est.row(k).transpose();
-  x.R = Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(R_est.row(k).data());
-  x.v = v_est.row(k).transpose();
-  x.omega = omega_est.row(k).transpose();
-  return x;
-}
+State SimulationResult::estimate(std::size_t i) const { return state_row(r_est, R_est, v_est, omega_est, i); }
 
 }  // namespace vcpflight

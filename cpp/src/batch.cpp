@@ -117,11 +117,14 @@ void RegulationStudy::validate() const {
   require_finite(vcp_offset, "study.vcp_offset");
   require_nonnegative(v_max, "study.v_max");
   require_nonnegative(omega_max, "study.omega_max");
-  if (b_hat0 != 0.0) {
-    require_positive(b_hat0, "study.b_hat0 (0 selects the lower end of I_b)");
-    if (kind == ControllerKind::Adaptive && (b_hat0 < gains.b_lower || b_hat0 > gains.b_upper))
+  if (b_hat0) {
+    if (!(std::isfinite(*b_hat0) && *b_hat0 > 0.0))
+      throw_invalid("study.b_hat0 must be finite and > 0 when given, got " + format_double(*b_hat0) +
+                    "; leave it not given (None in Python, std::nullopt in C++) for the lower end of I_b");
+    if (kind == ControllerKind::Adaptive && (*b_hat0 < gains.b_lower || *b_hat0 > gains.b_upper))
       throw_invalid("study.b_hat0 must lie in I_b = [" + format_double(gains.b_lower) + ", " +
-                    format_double(gains.b_upper) + "] (or be 0 for the lower end), got " + format_double(b_hat0));
+                    format_double(gains.b_upper) + "] (or not be given, for the lower end), got " +
+                    format_double(*b_hat0));
   }
   options.validate();
   criteria.validate();
@@ -217,7 +220,7 @@ int BatchRunner::resolve_threads(int threads) {
 }
 
 InitialCondition BatchRunner::make_initial_condition(const Mat3& R, const Vec3& v, const Vec3& omega,
-                                                     double b_hat0) const {
+                                                     std::optional<double> b_hat0) const {
   InitialCondition ic;
   ic.x0.R = R;
   ic.x0.v = v;
@@ -227,10 +230,8 @@ InitialCondition BatchRunner::make_initial_condition(const Mat3& R, const Vec3& 
     ic.b_hat0 = z0_;
   else if (study_.kind == ControllerKind::Pfl)
     ic.b_hat0 = study_.plant.b_w;
-  else if (b_hat0 >= 0.0)
-    ic.b_hat0 = b_hat0;
   else
-    ic.b_hat0 = study_.b_hat0 != 0.0 ? study_.b_hat0 : study_.gains.b_lower;
+    ic.b_hat0 = b_hat0 ? *b_hat0 : study_.b_hat0.value_or(study_.gains.b_lower);
   return ic;
 }
 
@@ -244,8 +245,8 @@ InitialCondition BatchRunner::initial_condition(std::int64_t index) const {
   const Vec3 v = uniform_ball(e, study_.v_max);
   const Vec3 omega = uniform_ball(e, study_.omega_max);
   const double u = uniform01(e);
-  const double b =
-      study_.random_b_hat ? study_.gains.b_lower + u * (study_.gains.b_upper - study_.gains.b_lower) : -1.0;
+  std::optional<double> b;  // not given: the study's
+  if (study_.random_b_hat) b = study_.gains.b_lower + u * (study_.gains.b_upper - study_.gains.b_lower);
   InitialCondition ic = make_initial_condition(R, v, omega, b);
   ic.seed = seed;
   return ic;

@@ -170,8 +170,7 @@ void bind_batch(py::module_& m) {
                  s.v_max = v_max;
                  s.omega_max = omega_max;
                  s.random_b_hat = random_b_hat;
-                 s.b_hat0 = b_hat0 ? *b_hat0 : 0.0;
-                 if (b_hat0) require_positive(*b_hat0, "b_hat0");
+                 s.b_hat0 = b_hat0;  // checked with the study (None: the lower end of I_b)
                  s.seed = seed;
                  if (options) s.options = *options;
                  s.criteria.upright_tilt = upright_tilt;
@@ -252,7 +251,7 @@ void bind_batch(py::module_& m) {
             require_finite(vv, "v");
             require_finite(ww, "omega");
             if (b_hat0) require_positive(*b_hat0, "b_hat0");
-            return initial_condition_tuple(b.make_initial_condition(RR, vv, ww, b_hat0 ? *b_hat0 : -1.0));
+            return initial_condition_tuple(b.make_initial_condition(RR, vv, ww, b_hat0));
           },
           py::arg("R"), py::arg("v") = py::none(), py::arg("omega") = py::none(), py::arg("b_hat0") = py::none(),
           "(State, b_hat0, seed = 0) with the VCP at set_point + vcp_offset for this attitude, v [m/s] and\n"

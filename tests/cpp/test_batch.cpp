@@ -261,6 +261,52 @@ TEST(Batch, AlmostEveryRunEndsUpright) {
   }
 }
 
+TEST(Batch, StudyBHat0NotGivenIsTheLowerEndOfIbAGivenOneIsUsedAndZeroIsRefused) {
+  RegulationStudy s = short_study(ControllerKind::Adaptive, 0.5);
+  s.random_b_hat = false;
+  EXPECT_FALSE(RegulationStudy().b_hat0.has_value());  // not given by default
+  const BatchRunner lower(s);
+  const double b_lower = 0.4 * s.plant.b_w;  // Gains::paper's I_b = [0.4 b_w, 4 b_w] (docs/errata.md, C2)
+  for (std::int64_t i = 0; i < 4; ++i) EXPECT_DOUBLE_EQ(lower.initial_condition(i).b_hat0, b_lower);
+  EXPECT_DOUBLE_EQ(lower.make_initial_condition(Mat3::Identity()).b_hat0, b_lower);
+  // the lower end given explicitly: the same runs, bit for bit
+  RegulationStudy given_lower = s;
+  given_lower.b_hat0 = s.gains.b_lower;
+  const auto a = lower.run_range(0, 3, 1), b = BatchRunner(given_lower).run_range(0, 3, 1);
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_DOUBLE_EQ(a[k].b_hat0, b_lower);
+    expect_identical(a[k], b[k]);
+  }
+  // a value in I_b is used by every sample and run; make_initial_condition's own argument wins
+  const double mid = 5e-4;
+  ASSERT_GT(mid, s.gains.b_lower);
+  ASSERT_LT(mid, s.gains.b_upper);
+  s.b_hat0 = mid;
+  const BatchRunner fixed(s);
+  for (std::int64_t i = 0; i < 4; ++i) EXPECT_EQ(fixed.initial_condition(i).b_hat0, mid);
+  EXPECT_EQ(fixed.make_initial_condition(Mat3::Identity()).b_hat0, mid);
+  EXPECT_EQ(fixed.make_initial_condition(Mat3::Identity(), Vec3::Zero(), Vec3::Zero(), 3e-4).b_hat0, 3e-4);
+  for (const RunSummary& r : fixed.run_range(0, 2, 1)) EXPECT_EQ(r.b_hat0, mid);
+  // an explicit 0 (the old "not given") is refused, for any controller kind, naming the field
+  for (ControllerKind kind : {ControllerKind::Adaptive, ControllerKind::Pfl})
+    for (double bad : {0.0, -1e-4, std::nan("")}) {
+      RegulationStudy z = short_study(kind, 0.5);
+      z.b_hat0 = bad;
+      try {
+        BatchRunner{z};
+        ADD_FAILURE() << "b_hat0 = " << bad << " was accepted";
+      } catch (const InvalidArgument& e) {
+        EXPECT_EQ(std::string(e.what()), "study.b_hat0 must be finite and > 0 when given, got " + format_double(bad) +
+                                             "; leave it not given (None in Python, std::nullopt in C++) for the "
+                                             "lower end of I_b");
+      }
+    }
+  // PFL knows b_w: a given b_hat0 outside I_b is accepted there, and b_w is what the runs use
+  RegulationStudy pfl = short_study(ControllerKind::Pfl, 0.5);
+  pfl.b_hat0 = 10 * pfl.gains.b_upper;
+  EXPECT_EQ(BatchRunner(pfl).initial_condition(0).b_hat0, pfl.plant.b_w);
+}
+
 TEST(Batch, ValidationNamesTheArgumentTheValueAndTheRule) {
   auto message = [](auto f) {
     try {

@@ -117,6 +117,42 @@ def test_inverted_equilibrium_and_its_instability_from_python():
     assert cols["tilt_final"][0] == np.pi and math.isnan(cols["settle_time"][0])
 
 
+def test_study_b_hat0_none_is_the_lower_end_a_value_is_used_and_zero_is_refused():
+    assert vf.RegulationStudy().b_hat0 is None and BasinConfig().b_hat0 is None
+    lower = vf.BatchRunner(options=vf.BatchRunner.default_options().replace(t_final=0.3))
+    assert lower.study.b_hat0 is None
+    b_lower = 0.4 * vf.VehicleParams().b_w  # the paper's I_b = [0.4 b_w, 4 b_w] (errata C2)
+    for i in range(3):
+        assert lower.initial_condition(i)[1] == pytest.approx(b_lower, rel=1e-15)
+    assert lower.make_initial_condition(np.eye(3))[1] == pytest.approx(b_lower, rel=1e-15)
+    # the lower end given explicitly: the same rows
+    given = vf.BatchRunner(study=lower.study.replace(b_hat0=lower.gains.b_lower))
+    a, b = lower.run_range(0, 2, threads=1), given.run_range(0, 2, threads=1)
+    for name in ("b_hat0", "b_hat_final", "tilt_final", "xi_final", "steps"):
+        np.testing.assert_array_equal(a[name], b[name])
+    # a value in I_b is used by every sample and run; make_initial_condition's own b_hat0 wins
+    fixed = vf.BatchRunner(b_hat0=5e-4, options=lower.options)
+    assert fixed.study == vf.RegulationStudy(b_hat0=5e-4, options=lower.options)
+    assert [fixed.initial_condition(i)[1] for i in range(3)] == [5e-4] * 3
+    assert fixed.make_initial_condition(np.eye(3))[1] == 5e-4
+    assert fixed.make_initial_condition(np.eye(3), b_hat0=3e-4)[1] == 3e-4
+    assert list(fixed.run_range(0, 2, threads=1)["b_hat0"]) == [5e-4, 5e-4]
+    # 0 (the old "not given") is refused, naming the field, by every way in
+    message = (
+        r"study.b_hat0 must be finite and > 0 when given, got 0; leave it not given \(None in Python, "
+        r"std::nullopt in C\+\+\) for the lower end of I_b"
+    )
+    for make in (
+        lambda: vf.RegulationStudy(b_hat0=0.0),
+        lambda: vf.RegulationStudy().replace(b_hat0=0.0),
+        lambda: vf.BatchRunner(b_hat0=0.0),
+        lambda: vf.BatchRunner(kind="pfl", b_hat0=0.0),
+        lambda: BasinConfig(b_hat0=0.0).study(),
+    ):
+        with pytest.raises(ValueError, match=message):
+            make()
+
+
 def test_batch_runner_rejects_bad_arguments_naming_them():
     with pytest.raises(ValueError, match=r"study.v_max must be finite and >= 0, got -1"):
         vf.BatchRunner(v_max=-1.0)

@@ -46,7 +46,7 @@ EXAMPLES = [
     (vf.OutcomeCriteria, vf.OutcomeCriteria(xi_tol=2e-3, settle_tilt=0.05)),
     (
         vf.RegulationStudy,
-        vf.RegulationStudy(kind="pfl", set_point=[0, 0, 0.1], v_max=0.5, random_b_hat=True, seed=11),
+        vf.RegulationStudy(kind="pfl", set_point=[0, 0, 0.1], v_max=0.5, b_hat0=3e-4, seed=11),
     ),
 ]
 IDS = [t.__name__ for t, _ in EXAMPLES]

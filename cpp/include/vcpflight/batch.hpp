@@ -88,7 +88,7 @@ struct RegulationStudy {
   double v_max = 0.0;              ///< v(0) uniform in the ball |v| <= v_max [m/s], >= 0
   double omega_max = 0.0;          ///< omega(0) uniform in the ball |omega| <= omega_max [rad/s], >= 0
   bool random_b_hat = false;       ///< b_hat(0) uniform in I_b (adaptive); else b_hat0
-  double b_hat0 = 0.0;             ///< fixed b_hat(0) [N s/m] in I_b; 0: the lower end (docs/errata.md, C2)
+  std::optional<double> b_hat0;    ///< fixed b_hat(0) [N s/m], > 0 (in I_b: adaptive); nullopt: I_b's lower end (C2)
   std::uint64_t seed = 0;          ///< master seed of the per-sample generators
   SimulationOptions options = default_options();
   OutcomeCriteria criteria;
@@ -114,7 +114,7 @@ struct RegulationStudy {
         field("omega_max", &RegulationStudy::omega_max,
               "omega(0) uniform in the ball |omega| <= omega_max [rad/s], >= 0"),
         field("random_b_hat", &RegulationStudy::random_b_hat, "b_hat(0) uniform in I_b, else b_hat0"),
-        field("b_hat0", &RegulationStudy::b_hat0, "fixed b_hat(0) [N s/m] in I_b; 0: the lower end"),
+        field("b_hat0", &RegulationStudy::b_hat0, "fixed b_hat(0) [N s/m] in I_b; None: the lower end"),
         field("seed", &RegulationStudy::seed, "master seed of the per-sample generators"),
         field("options", &RegulationStudy::options, "simulation options (default: default_options())"),
         field("criteria", &RegulationStudy::criteria, "outcome criteria at t_final"));
@@ -233,9 +233,11 @@ class BatchRunner {
   InitialCondition initial_condition(std::int64_t index) const;
 
   /// An initial condition with the VCP at phi0 + vcp_offset for a given attitude, v and omega
-  /// (for hand-made cases: the inverted equilibrium, its perturbations). b_hat0 < 0: the study's.
+  /// (for hand-made cases: the inverted equilibrium, its perturbations). b_hat0 not given
+  /// (std::nullopt): the study's (study.b_hat0, else the lower end of I_b); ignored for PFL (the
+  /// model's b_w) and a plug-in (its z(0)). Not checked here (run_initial_conditions checks it).
   InitialCondition make_initial_condition(const Mat3& R, const Vec3& v = Vec3::Zero(), const Vec3& omega = Vec3::Zero(),
-                                          double b_hat0 = -1.0) const;
+                                          std::optional<double> b_hat0 = std::nullopt) const;
 
   /// Simulates one initial condition and summarises it. Never throws: a failed run (or an
   /// exception inside the simulator) is recorded as FAILED with its message.

@@ -158,8 +158,6 @@ class BasinConfig:
             omega_xy_tol=self.omega_xy_tol,
             settle_tilt=math.radians(self.settle_tilt_deg),
         )
-        if self.b_hat0 is not None and not self.b_hat0 > 0:
-            raise ValueError(f"b_hat0 must be finite and > 0, got {self.b_hat0!r}")
         return RegulationStudy(
             plant=plant,
             gains=gains,
@@ -169,7 +167,7 @@ class BasinConfig:
             v_max=self.v_max,
             omega_max=self.omega_max,
             random_b_hat=self.random_b_hat,
-            b_hat0=0.0 if self.b_hat0 is None else self.b_hat0,
+            b_hat0=self.b_hat0,
             seed=self.seed,
             options=options,
             criteria=criteria,

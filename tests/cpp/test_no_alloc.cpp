@@ -385,6 +385,65 @@ TEST_F(NoAllocation, SampledRunWithSensingAndWindAllocatesTheSameForAnyLength) {
     }
 }
 
+// The observers of a run, per output: the Summariser of Simulator::run_digest (the batch runner's
+// path: no output is stored) and the Recorder of Simulator::run (its arrays are sized once, before
+// the first output). A sampled run 4 times as long, with 4 times as many outputs (one every 2
+// controller samples), samples and integrator restarts, makes exactly as many allocations (the
+// set-up's: CVODE, the output times, the result's arrays), so after the set-up neither the loop
+// nor the observer allocates.
+class ObserverAllocations : public NoAllocation {
+ protected:
+  Simulator simulator(double t_final) const {
+    SimulationOptions o;
+    o.t_final = t_final;
+    o.output_dt = 1e-3;
+    o.mode = ControlMode::Sampled;
+    o.sample_rate = 2000.0;
+    return Simulator(controller.params(), controller, ControllerKind::Adaptive, SetPoint(), o);
+  }
+  // tilted by 0.5 rad and moving: the tilt crosses the settle threshold, b_hat adapts
+  State x0() const {
+    State x;
+    x.R = axis_angle(Vec3(1.0, 1.0, 0.0).normalized(), 0.5);
+    x.v = Vec3(0.1, 0.0, -0.05);
+    x.omega = Vec3(0.0, 1.0, 0.5);
+    return x;
+  }
+  static constexpr double kSettleTilt = 0.1;  // [rad]
+};
+
+TEST_F(ObserverAllocations, SampledRunDigestAllocatesTheSameForAnyNumberOfOutputs) {
+  auto allocations = [&](double t_final, std::size_t outputs) {
+    const Simulator sim = simulator(t_final);
+    const State x = x0();
+    RunDigest d;
+    const Allocations c =
+        count_allocations([&] { d = sim.run_digest(x, controller.gains().b_lower, kSettleTilt, std::uint64_t{3}); });
+    EXPECT_TRUE(d.success) << d.message;
+    EXPECT_EQ(d.n_outputs, outputs);
+    EXPECT_GT(d.max_tilt, kSettleTilt);  // the settle rule saw outputs on both sides of the threshold
+    return c;
+  };
+  const Allocations a = allocations(0.05, 51), b = allocations(0.2, 201);
+  EXPECT_EQ(a.operator_new, b.operator_new);
+  EXPECT_EQ(a.malloc, b.malloc);
+}
+
+TEST_F(ObserverAllocations, SampledRunRecorderAllocatesTheSameForAnyNumberOfOutputs) {
+  auto allocations = [&](double t_final, std::size_t outputs) {
+    const Simulator sim = simulator(t_final);
+    const State x = x0();
+    SimulationResult r;
+    const Allocations c = count_allocations([&] { r = sim.run(x, controller.gains().b_lower, std::uint64_t{3}); });
+    EXPECT_TRUE(r.success) << r.message;
+    EXPECT_EQ(r.size(), outputs);
+    return c;
+  };
+  const Allocations a = allocations(0.05, 51), b = allocations(0.2, 201);
+  EXPECT_EQ(a.operator_new, b.operator_new);
+  EXPECT_EQ(a.malloc, b.malloc);
+}
+
 TEST_F(NoAllocation, ARejectedInputMayAllocateItsMessage) {
   // The failure path is allowed to allocate (the message), and the counter sees it.
   State bad = data[0].x;

@@ -2022,7 +2022,7 @@ class RegulationStudy:
         ...
     def __getstate__(self) -> dict:
         ...
-    def __init__(self, *, plant: VehicleParams = ..., gains: Gains = ..., kind: ControllerKind | str = ..., set_point: numpy.typing.ArrayLike | None = None, vcp_offset: numpy.typing.ArrayLike | None = None, v_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, omega_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, random_b_hat: bool = False, b_hat0: typing.SupportsFloat | typing.SupportsIndex = 0.0, seed: typing.SupportsInt | typing.SupportsIndex = 0, options: SimulationOptions = ..., criteria: OutcomeCriteria = ...) -> None:
+    def __init__(self, *, plant: VehicleParams = ..., gains: Gains = ..., kind: ControllerKind | str = ..., set_point: numpy.typing.ArrayLike | None = None, vcp_offset: numpy.typing.ArrayLike | None = None, v_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, omega_max: typing.SupportsFloat | typing.SupportsIndex = 0.0, random_b_hat: bool = False, b_hat0: typing.SupportsFloat | typing.SupportsIndex | None = None, seed: typing.SupportsInt | typing.SupportsIndex = 0, options: SimulationOptions = ..., criteria: OutcomeCriteria = ...) -> None:
         """
         plant: the true vehicle (and the controller's model) (None: the default)
         gains: controller gains (None: the default)
@@ -2032,7 +2032,7 @@ class RegulationStudy:
         v_max: v(0) uniform in the ball |v| <= v_max [m/s], >= 0
         omega_max: omega(0) uniform in the ball |omega| <= omega_max [rad/s], >= 0
         random_b_hat: b_hat(0) uniform in I_b, else b_hat0
-        b_hat0: fixed b_hat(0) [N s/m] in I_b; 0: the lower end
+        b_hat0: fixed b_hat(0) [N s/m] in I_b; None: the lower end
         seed: master seed of the per-sample generators
         options: simulation options (default: default_options()) (None: the default)
         criteria: outcome criteria at t_final (None: the default)
@@ -2046,9 +2046,9 @@ class RegulationStudy:
         A copy with the given fields changed (converted as by the constructor, then validated).
         """
     @property
-    def b_hat0(self) -> float:
+    def b_hat0(self) -> float | None:
         """
-        fixed b_hat(0) [N s/m] in I_b; 0: the lower end
+        fixed b_hat(0) [N s/m] in I_b; None: the lower end
         """
     @property
     def criteria(self) -> OutcomeCriteria:

@@ -15,6 +15,7 @@
 #include "vcpflight/controller.hpp"
 #include "vcpflight/estimator.hpp"
 #include "vcpflight/fields.hpp"
+#include "vcpflight/flapping.hpp"
 #include "vcpflight/flight_conditions.hpp"
 #include "vcpflight/params.hpp"
 #include "vcpflight/robust_adaptation.hpp"
@@ -93,9 +94,10 @@ void expect_equality_detects_every_field(const char* name) {
 
 template <class... S>
 struct Types {};
-using ValueTypes = Types<VehicleParams, Gains, InputLimits, SimulationOptions, WindOptions, SensingOptions,
-                         RobustAdaptation, Gust, TurbulenceParams, WindField, MocapParams, GyroParams,
-                         AttitudeFilterParams, PositionFilterParams, OutcomeCriteria, RegulationStudy>;
+using ValueTypes =
+    Types<VehicleParams, Gains, InputLimits, SimulationOptions, WindOptions, SensingOptions, RobustAdaptation, Gust,
+          TurbulenceParams, WindField, MocapParams, GyroParams, AttitudeFilterParams, PositionFilterParams,
+          OutcomeCriteria, RegulationStudy, WingParams, DriveLimits, FlappingParams, FlappingOptions>;
 
 template <class... S>
 void check_all(Types<S...>) {
@@ -124,6 +126,10 @@ TEST(FieldLists, NameEveryMemberOfTheirStruct) {
   VCPFLIGHT_EXPECT_LIST_COVERS(PositionFilterParams);
   VCPFLIGHT_EXPECT_LIST_COVERS(OutcomeCriteria);
   VCPFLIGHT_EXPECT_LIST_COVERS(RegulationStudy);
+  VCPFLIGHT_EXPECT_LIST_COVERS(WingParams);
+  VCPFLIGHT_EXPECT_LIST_COVERS(DriveLimits);
+  VCPFLIGHT_EXPECT_LIST_COVERS(FlappingParams);
+  VCPFLIGHT_EXPECT_LIST_COVERS(FlappingOptions);
   // the arity measure itself: a struct of three members of the kinds above
   struct Probe {
     double a = 0;

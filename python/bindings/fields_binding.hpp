@@ -1,8 +1,9 @@
 #pragma once
 // The generic binder of a value type with a field list (vcpflight/fields.hpp). From the list,
 // def_fields(cls) generates:
-//  - the keyword __init__ with the real typed signature, every default taken from a
-//    default-constructed value (so the stub reads `alpha: float = 3.0`), then validate();
+//  - the keyword __init__ (keyword-only unless InitArgs::positional_or_keyword) with the real typed
+//    signature, every default taken from a default-constructed value (so the stub reads
+//    `alpha: float = 3.0`), then validate();
 //  - one read-only attribute per field (the field's doc is the attribute's);
 //  - replace(**changes): a copy with the changes converted as __init__ converts them, validated;
 //  - pickling by keywords: __getstate__ is {field: value}, __setstate__ converts and validates
@@ -208,22 +209,27 @@ T from_python(py::handle obj, const char* name, const T& dflt) {
 }
 
 template <class S, std::size_t... I>
-void def_init(py::class_<S>& cls, std::index_sequence<I...>, const char* doc) {
+void def_init(py::class_<S>& cls, std::index_sequence<I...>, const char* doc, bool keyword_only) {
   const S d{};
   const auto fs = S::fields();
-  cls.def(py::init([](typename FieldConverter<field_t<S, I>>::Arg... args) {
-            S s{};
-            const auto fields = S::fields();
-            ((std::get<I>(fields).get(s) =
-                  FieldConverter<field_t<S, I>>::from_arg(args, std::get<I>(fields).name, std::get<I>(fields).get(s))),
-             ...);
-            validate(s);
-            return s;
-          }),
-          py::kw_only(),
-          py::arg_v(std::get<I>(fs).name, FieldConverter<field_t<S, I>>::default_value(std::get<I>(fs).get(d)),
-                    keep(default_descr(std::get<I>(fs).get(d))))...,
-          doc);
+  const auto make = [](typename FieldConverter<field_t<S, I>>::Arg... args) {
+    S s{};
+    const auto fields = S::fields();
+    ((std::get<I>(fields).get(s) =
+          FieldConverter<field_t<S, I>>::from_arg(args, std::get<I>(fields).name, std::get<I>(fields).get(s))),
+     ...);
+    validate(s);
+    return s;
+  };
+  const auto arg = [&](auto index) {
+    constexpr std::size_t J = decltype(index)::value;
+    return py::arg_v(std::get<J>(fs).name, FieldConverter<field_t<S, J>>::default_value(std::get<J>(fs).get(d)),
+                     keep(default_descr(std::get<J>(fs).get(d))));
+  };
+  if (keyword_only)
+    cls.def(py::init(make), py::kw_only(), arg(std::integral_constant<std::size_t, I>{})..., doc);
+  else
+    cls.def(py::init(make), arg(std::integral_constant<std::size_t, I>{})..., doc);
 }
 
 }  // namespace detail_fields
@@ -244,8 +250,7 @@ std::string fields_repr(const S& s) {
 /// The repr of a type without a field list (a controller, a result), in the same style:
 /// "Name(a=<Python repr of a>, b=...)", each part converted to Python by pybind11 and printed by
 /// Python's repr. For the bindings' __repr__ of types whose C++ side holds no Python syntax.
-inline std::string composed_repr(const char* name,
-                                 std::initializer_list<std::pair<const char*, py::object>> parts) {
+inline std::string composed_repr(const char* name, std::initializer_list<std::pair<const char*, py::object>> parts) {
   std::string out = std::string(name) + "(";
   bool first = true;
   for (const auto& [key, value] : parts) {
@@ -255,11 +260,16 @@ inline std::string composed_repr(const char* name,
   return out + ")";
 }
 
+/// How the generated __init__ takes its arguments: by keyword only (the rule), or also by position
+/// in the order of the field list (for the small types always built positionally, SetPoint(phi0)).
+enum class InitArgs { keyword_only, positional_or_keyword };
+
 /// Generates __init__, the attributes, replace, pickling, __repr__ and __eq__ of S from its field
 /// list (see the top of this file). init_doc: the constructor's docstring (default: the fields'
 /// docs, one line each).
 template <class S>
-py::class_<S>& def_fields(py::class_<S>& cls, const char* init_doc = nullptr) {
+py::class_<S>& def_fields(py::class_<S>& cls, const char* init_doc = nullptr,
+                          InitArgs init_args = InitArgs::keyword_only) {
   std::string doc;
   if (init_doc) {
     doc = init_doc;
@@ -271,7 +281,8 @@ py::class_<S>& def_fields(py::class_<S>& cls, const char* init_doc = nullptr) {
         doc += " (None: the default)";
     });
   }
-  detail_fields::def_init(cls, std::make_index_sequence<field_count<S>()>{}, detail_fields::keep(doc));
+  detail_fields::def_init(cls, std::make_index_sequence<field_count<S>()>{}, detail_fields::keep(doc),
+                          init_args == InitArgs::keyword_only);
   for_each_field<S>([&](const auto& f) {
     using T = typename std::decay_t<decltype(f)>::value_type;
     auto member = f.member;

@@ -5,7 +5,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <sstream>
+#include <string>
 
 #include <Eigen/Cholesky>
 
@@ -29,11 +29,6 @@ double g_of(const Input& u0, const Input& s, const Input& a, const Input& lo, co
 
 Input clip(const Input& u, const Input& lo, const Input& hi) { return u.cwiseMax(lo).cwiseMin(hi); }
 }  // namespace
-
-std::string BoxQpSolution::repr() const {
-  return "BoxQpSolution(u=" + format_matrix(u) + ", lambda=" + format_double(lambda) +
-         ", feasible=" + (feasible ? "True" : "False") + ")";
-}
 
 BoxQpSolution solve_box_halfspace_qp_unchecked(const Input& u0, const Input& w, const Input& a, double beta,
                                                const Input& lo, const Input& hi) {
@@ -98,14 +93,9 @@ void ClfQpOptions::validate() const {
   if (!(weights.array() == 0.0).all() && !((weights.array() > 0.0).all() && weights.allFinite()))
     throw_invalid("options.weights must be all 0 (scaling by the limits) or every entry finite and > 0, got " +
                   format_matrix(weights));
-  require_nonnegative(b_hat0, "options.b_hat0 (0 selects the model's b_w)");
-}
-
-std::string ClfQpOptions::repr() const {
-  std::ostringstream os;
-  os << "ClfQpOptions(decay_rate=" << format_double(decay_rate) << ", weights=" << format_matrix(weights)
-     << ", adaptive=" << (adaptive ? "True" : "False") << ", b_hat0=" << format_double(b_hat0) << ")";
-  return os.str();
+  if (b_hat0 && !(std::isfinite(*b_hat0) && *b_hat0 > 0.0))
+    throw_invalid("options.b_hat0 must be finite and > 0 when given, got " + format_double(*b_hat0) +
+                  "; leave it not given (None in Python, std::nullopt in C++) for the model's b_w");
 }
 
 ClfQpController::ClfQpController(const VcpController& vcp, const InputLimits& limits, const ClfQpOptions& options)
@@ -145,9 +135,9 @@ ClfQpController::ClfQpController(const VcpController& vcp, const InputLimits& li
                   " 1/s (so that (33) is feasible when the bounds are inactive), got " +
                   format_double(options_.decay_rate));
   c_ = options_.decay_rate == 0.0 ? c_max_ : options_.decay_rate;
-  b0_ = options_.b_hat0 == 0.0 ? p.b_w : options_.b_hat0;
+  b0_ = options_.b_hat0.value_or(p.b_w);
   if (options_.adaptive && (b0_ < g.b_lower || b0_ > g.b_upper))
-    throw_invalid("options.b_hat0 (0: the model's b_w) must lie in I_b = [" + format_double(g.b_lower) + ", " +
+    throw_invalid("options.b_hat0 (not given: the model's b_w) must lie in I_b = [" + format_double(g.b_lower) + ", " +
                   format_double(g.b_upper) + "] when adaptive, got " + format_double(b0_));
 }
 
@@ -204,15 +194,6 @@ ClfQpStep ClfQpController::step(const State& x, const Reference& ref, double b_h
                       {"ref.phi_ddot", ref.phi_ddot.stableNorm(), 1.0}},
                      "the CLF-QP step non-finite: u = " + format_matrix(st.u) + ", V_dot = " + format_double(st.V_dot));
   return st;
-}
-
-std::string ClfQpController::repr() const {
-  std::ostringstream os;
-  os << "ClfQpController(decay_rate=" << format_double(c_) << ", max_decay_rate=" << format_double(c_max_)
-     << ", lower=" << format_matrix(lo_) << ", upper=" << format_matrix(hi_) << ", weights=" << format_matrix(w_)
-     << ", adaptive=" << (options_.adaptive ? "True" : "False") << ", b_hat0=" << format_double(b0_)
-     << ", vcp=" << vcp_.repr() << ")";
-  return os.str();
 }
 
 }  // namespace vcpflight

@@ -2,7 +2,7 @@
 
 #include <cmath>
 #include <limits>
-#include <sstream>
+#include <string>
 
 #include "vcpflight/so3.hpp"
 #include "vcpflight/validation.hpp"
@@ -58,24 +58,6 @@ void FeasibilityOptions::validate() const {
     throw_invalid("options.t_final / options.dt must be <= 1e7 steps, got " + format_double(t_final / dt));
   require_rotation(R0, "options.R0");
   require_finite(omega0, "options.omega0");
-}
-
-std::string FeasibilityOptions::repr() const {
-  std::ostringstream os;
-  os << "FeasibilityOptions(t_final=" << format_double(t_final) << ", dt=" << format_double(dt)
-     << ", R0=" << format_matrix(R0) << ", omega0=" << format_matrix(omega0.transpose())
-     << ", keep_history=" << (keep_history ? "True" : "False") << ")";
-  return os.str();
-}
-
-std::string FeasibilityReport::repr() const {
-  std::ostringstream os;
-  os << "FeasibilityReport(feasible=" << (feasible() ? "True" : "False") << ", thrust=[" << format_double(thrust_min)
-     << ", " << format_double(thrust_max) << "] m/s^2, torque_peak=" << format_matrix(torque_peak.transpose())
-     << " N m, max_tilt=" << format_double(max_tilt)
-     << " rad, infeasible_fraction=" << format_double(infeasible_fraction)
-     << ", first_infeasible_time=" << format_double(first_infeasible_time) << " s, samples=" << samples << ")";
-  return os.str();
 }
 
 FeasibilityReport check_feasibility(const VehicleParams& params, const Gains& gains,
@@ -159,13 +141,6 @@ FeasibilityReport check_feasibility(const VehicleParams& params, const Gains& ga
   rep.fraction_yaw = yaw / total;
   rep.infeasible_fraction = any / total;
   return rep;
-}
-
-std::string ScalingResult::repr() const {
-  std::ostringstream os;
-  os << "ScalingResult(value=" << format_double(value) << ", infeasible_value=" << format_double(infeasible_value)
-     << ", evaluations=" << evaluations << ", reference=" << reference.repr() << ")";
-  return os.str();
 }
 
 namespace {
@@ -280,11 +255,6 @@ SampledReference BlendedReference::sampled(double t_final, double dt) const {
     phi[k] = at(t[k]).phi;
   }
   return SampledReference(std::move(t), std::move(phi));
-}
-
-std::string BlendedReference::repr() const {
-  return "BlendedReference(start=" + format_matrix(start_.transpose()) + ", duration=" + format_double(duration_) +
-         ", target=" + vcpflight::repr(target_) + ")";
 }
 
 }  // namespace vcpflight

@@ -108,10 +108,19 @@ Simulator Scenario::simulator() const {
 SimulationResult Scenario::run() const { return simulator().run(x0, b_hat0); }
 
 std::string Scenario::repr() const {
+  // the reference as its former Lissajous::repr() printed it (Lissajous's repr is the bindings' now)
+  const Lissajous& l = reference;
+  const std::string ref =
+      l.is_paper_form() ? "Lissajous(r_d=" + format_double(l.amplitude.x()) + ", a=" + format_double(l.multiple.x()) +
+                              ", b=" + format_double(l.multiple.y()) + ", period=" + format_double(l.period) +
+                              ", delta=" + format_double(l.phase.x()) + ", x0=" + format_double(l.centre.x()) +
+                              ", y0=" + format_double(l.centre.y()) + ", z=" + format_double(l.centre.z()) + ")"
+                        : "Lissajous(amplitude=" + format_matrix(l.amplitude) +
+                              ", multiple=" + format_matrix(l.multiple) + ", phase=" + format_matrix(l.phase) +
+                              ", centre=" + format_matrix(l.centre) + ", period=" + format_double(l.period) + ")";
   return "Scenario(name='" + name + "', kind='" + (kind == ControllerKind::Pfl ? "pfl" : "adaptive") +
          "', alpha=" + format_double(gains.alpha) + ", k_c=" + format_double(gains.k_c) +
-         ", g=" + format_double(plant.g) + ", t_final=" + format_double(options.t_final) +
-         ", reference=" + reference.repr() + ")";
+         ", g=" + format_double(plant.g) + ", t_final=" + format_double(options.t_final) + ", reference=" + ref + ")";
 }
 
 }  // namespace vcpflight

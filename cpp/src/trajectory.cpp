@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
+#include <string>
 
 #include <Eigen/SparseCore>
 #include <Eigen/SparseLU>
@@ -17,11 +17,6 @@ void Reference::validate(const char* name) const {
   require_finite(phi_ddot, {name, ".phi_ddot"});
 }
 
-std::string Reference::repr() const {
-  return "Reference(phi=" + format_matrix(phi) + ", phi_dot=" + format_matrix(phi_dot) +
-         ", phi_ddot=" + format_matrix(phi_ddot) + ")";
-}
-
 Reference SetPoint::at(double) const {
   Reference r;
   r.phi = phi0;
@@ -29,8 +24,6 @@ Reference SetPoint::at(double) const {
 }
 
 void SetPoint::validate() const { require_finite(phi0, "set_point.phi0"); }
-
-std::string SetPoint::repr() const { return "SetPoint(phi0=" + format_matrix(phi0) + ")"; }
 
 Lissajous Lissajous::paper(double r_d, double a, double b, double period, double delta, double x0, double y0,
                            double z) {
@@ -70,21 +63,6 @@ void Lissajous::validate() const {
   require_finite(phase, "lissajous.phase");
   require_finite(centre, "lissajous.centre");
   require_positive(period, "lissajous.period");
-}
-
-std::string Lissajous::repr() const {
-  std::ostringstream os;
-  if (is_paper_form()) {
-    os << "Lissajous(r_d=" << format_double(amplitude.x()) << ", a=" << format_double(multiple.x())
-       << ", b=" << format_double(multiple.y()) << ", period=" << format_double(period)
-       << ", delta=" << format_double(phase.x()) << ", x0=" << format_double(centre.x())
-       << ", y0=" << format_double(centre.y()) << ", z=" << format_double(centre.z()) << ")";
-  } else {
-    os << "Lissajous(amplitude=" << format_matrix(amplitude) << ", multiple=" << format_matrix(multiple)
-       << ", phase=" << format_matrix(phase) << ", centre=" << format_matrix(centre)
-       << ", period=" << format_double(period) << ")";
-  }
-  return os.str();
 }
 
 SampledReference::SampledReference(std::vector<double> t, std::vector<Vec3> phi)
@@ -157,17 +135,8 @@ Reference SampledReference::at(double t) const {
   return r;
 }
 
-std::string SampledReference::repr() const {
-  return "SampledReference(n=" + std::to_string(t_.size()) + ", t=[" + format_double(t_.front()) + ", " +
-         format_double(t_.back()) + "])";
-}
-
 Reference evaluate(const ReferenceTrajectory& ref, double t) {
   return std::visit([t](const auto& r) { return r.at(t); }, ref);
-}
-
-std::string repr(const ReferenceTrajectory& ref) {
-  return std::visit([](const auto& r) { return r.repr(); }, ref);
 }
 
 }  // namespace vcpflight

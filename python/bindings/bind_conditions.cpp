@@ -191,29 +191,11 @@ void bind_conditions(py::module_& m) {
 }
 
 void bind_feasibility(py::module_& m) {
-  const FeasibilityOptions d;
-  py::class_<FeasibilityOptions>(
+  py::class_<FeasibilityOptions> feasibility_options(
       m, "FeasibilityOptions",
       "Options of check_feasibility: horizon t_final [s], RK4 step dt [s], initial attitude R0\n"
-      "and body rate omega0 [rad/s] of the zero dynamics, keep_history (t, u, tilt per step).")
-      .def(py::init([](double t_final, double dt, ArrayLike R0, ArrayLike omega0, bool keep_history) {
-             FeasibilityOptions o;
-             o.t_final = t_final;
-             o.dt = dt;
-             if (!R0.is_none()) o.R0 = to_mat3(R0, "R0");
-             if (!omega0.is_none()) o.omega0 = to_vec3(omega0, "omega0");
-             o.keep_history = keep_history;
-             o.validate();
-             return o;
-           }),
-           py::kw_only(), py::arg("t_final") = d.t_final, py::arg("dt") = d.dt, py::arg("R0") = py::none(),
-           py::arg("omega0") = py::none(), py::arg("keep_history") = false)
-      .def_readonly("t_final", &FeasibilityOptions::t_final)
-      .def_readonly("dt", &FeasibilityOptions::dt)
-      .def_readonly("R0", &FeasibilityOptions::R0)
-      .def_readonly("omega0", &FeasibilityOptions::omega0)
-      .def_readonly("keep_history", &FeasibilityOptions::keep_history)
-      .def("__repr__", &FeasibilityOptions::repr);
+      "and body rate omega0 [rad/s] of the zero dynamics, keep_history (t, u, tilt per step).");
+  def_fields(feasibility_options);
   py::class_<FeasibilityReport>(
       m, "FeasibilityReport",
       "What a reference demands (the exact tracking inverse) against the limits: demanded\n"
@@ -238,7 +220,16 @@ void bind_feasibility(py::module_& m) {
       .def_property_readonly("u", [](const FeasibilityReport& r) { return inputs_array(r.u); })
       .def_property_readonly(
           "tilt", [](const FeasibilityReport& r) { return py::array_t<double>(r.tilt.size(), r.tilt.data()); })
-      .def("__repr__", &FeasibilityReport::repr);
+      .def("__repr__", [](const FeasibilityReport& r) {
+        return composed_repr("FeasibilityReport", {{"feasible", py::bool_(r.feasible())},
+                                                   {"thrust_min", py::float_(r.thrust_min)},
+                                                   {"thrust_max", py::float_(r.thrust_max)},
+                                                   {"torque_peak", py::cast(r.torque_peak).attr("tolist")()},
+                                                   {"max_tilt", py::float_(r.max_tilt)},
+                                                   {"infeasible_fraction", py::float_(r.infeasible_fraction)},
+                                                   {"first_infeasible_time", py::float_(r.first_infeasible_time)},
+                                                   {"samples", py::int_(r.samples)}});
+      });
   m.def(
       "check_feasibility",
       [](const VehicleParams& params, const Gains& gains, ReferenceLike reference, const InputLimits& limits,
@@ -258,7 +249,12 @@ void bind_feasibility(py::module_& m) {
       .def_readonly("evaluations", &ScalingResult::evaluations)
       .def_readonly("report", &ScalingResult::report)
       .def_readonly("reference", &ScalingResult::reference)
-      .def("__repr__", &ScalingResult::repr);
+      .def("__repr__", [](const ScalingResult& r) {
+        return composed_repr("ScalingResult", {{"value", py::float_(r.value)},
+                                               {"infeasible_value", py::float_(r.infeasible_value)},
+                                               {"evaluations", py::int_(r.evaluations)},
+                                               {"reference", py::cast(r.reference)}});
+      });
   m.def(
       "feasible_lissajous_period",
       [](const VehicleParams& params, const Gains& gains, const Lissajous& base, const InputLimits& limits,
@@ -294,7 +290,11 @@ void bind_feasibility(py::module_& m) {
       .def("at", &BlendedReference::at, py::arg("t"), "The Reference at time t [s].")
       .def("sampled", &BlendedReference::sampled, py::arg("t_final"), py::arg("dt"),
            "The blend sampled every dt [s] on [0, t_final] as a SampledReference.")
-      .def("__repr__", &BlendedReference::repr);
+      .def("__repr__", [](const BlendedReference& b) {
+        return composed_repr("BlendedReference", {{"start", py::cast(b.start()).attr("tolist")()},
+                                                  {"duration", py::float_(b.duration())},
+                                                  {"target", py::cast(b.target())}});
+      });
 }
 
 }  // namespace vcpflight::bindings

@@ -8,6 +8,7 @@
 
 #include "bindings.hpp"
 #include "convert.hpp"
+#include "fields_binding.hpp"
 #include "vcpflight/constrained.hpp"
 #include "vcpflight/simulator.hpp"
 #include "vcpflight/validation.hpp"
@@ -19,7 +20,11 @@ void bind_constrained(py::module_& m) {
       .def_readonly("u", &BoxQpSolution::u, "the minimiser (when infeasible: the limit lambda -> inf)")
       .def_readonly("lambda_", &BoxQpSolution::lambda, "the half-space's multiplier (inf when infeasible)")
       .def_readonly("feasible", &BoxQpSolution::feasible, "some box point meets a^T u <= beta")
-      .def("__repr__", &BoxQpSolution::repr);
+      .def("__repr__", [](const BoxQpSolution& s) {
+        return composed_repr("BoxQpSolution", {{"u", py::cast(s.u).attr("tolist")()},
+                                               {"lambda_", py::float_(s.lambda)},
+                                               {"feasible", py::bool_(s.feasible)}});
+      });
   m.def(
       "solve_box_halfspace_qp",
       [](ArrayLike u0, ArrayLike w, ArrayLike a, double beta, ArrayLike lo, ArrayLike hi) {
@@ -30,27 +35,12 @@ void bind_constrained(py::module_& m) {
       "min 1/2 (u - u0)^T diag(w) (u - u0) s.t. a^T u <= beta, lo <= u <= hi, in closed form (the sorted\n"
       "kinks of lambda -> a^T clip(u0 - lambda w^-1 a); docs/conditions.md). lo may be -inf, hi +inf.");
 
-  const ClfQpOptions d;
-  py::class_<ClfQpOptions>(m, "ClfQpOptions",
-                           "Options of ClfQpController: decay_rate c [1/s] (0: the decay (33) achieves),\n"
-                           "weights diag(W) (all 0: 1 / half range^2 of the limits), adaptive (b_hat by (31))\n"
-                           "and b_hat0 [N s/m] (0: the model's b_w).")
-      .def(py::init([](double decay_rate, ArrayLike weights, bool adaptive, double b_hat0) {
-             ClfQpOptions o;
-             o.decay_rate = decay_rate;
-             if (!weights.is_none()) o.weights = to_vec4(weights, "weights");
-             o.adaptive = adaptive;
-             o.b_hat0 = b_hat0;
-             o.validate();
-             return o;
-           }),
-           py::kw_only(), py::arg("decay_rate") = d.decay_rate, py::arg("weights") = py::none(),
-           py::arg("adaptive") = d.adaptive, py::arg("b_hat0") = d.b_hat0)
-      .def_readonly("decay_rate", &ClfQpOptions::decay_rate)
-      .def_readonly("weights", &ClfQpOptions::weights)
-      .def_readonly("adaptive", &ClfQpOptions::adaptive)
-      .def_readonly("b_hat0", &ClfQpOptions::b_hat0)
-      .def("__repr__", &ClfQpOptions::repr);
+  py::class_<ClfQpOptions> clf_qp_options(
+      m, "ClfQpOptions",
+      "Options of ClfQpController: decay_rate c [1/s] (0: the decay (33) achieves),\n"
+      "weights diag(W) (all 0: 1 / half range^2 of the limits), adaptive (b_hat by (31))\n"
+      "and b_hat0 [N s/m] (None: the model's b_w).");
+  def_fields(clf_qp_options);
 
   py::class_<ClfQpStep>(m, "ClfQpStep", "One step of ClfQpController with the terms behind it.")
       .def_readonly("u", &ClfQpStep::u, "the QP's input (in the box)")
@@ -94,7 +84,16 @@ void bind_constrained(py::module_& m) {
             return c.step(x, ref, b_hat).u;
           },
           py::arg("x"), py::arg("ref") = Reference(), py::arg("b_hat") = 0.0, "u = (T [m/s^2], tau [N m]).")
-      .def("__repr__", &ClfQpController::repr);
+      .def("__repr__", [](const ClfQpController& c) {
+        return composed_repr("ClfQpController", {{"decay_rate", py::float_(c.decay_rate())},
+                                                 {"max_decay_rate", py::float_(c.max_decay_rate())},
+                                                 {"lower", py::cast(c.lower()).attr("tolist")()},
+                                                 {"upper", py::cast(c.upper()).attr("tolist")()},
+                                                 {"weights", py::cast(c.weights()).attr("tolist")()},
+                                                 {"adaptive", py::bool_(c.options().adaptive)},
+                                                 {"b_hat0", py::float_(c.initial_state())},
+                                                 {"vcp", py::cast(c.vcp())}});
+      });
 }
 
 }  // namespace vcpflight::bindings

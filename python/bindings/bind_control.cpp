@@ -75,31 +75,9 @@ void bind_gains(py::module_& m) {
 }
 
 void bind_controller(py::module_& m) {
-  py::class_<Reference>(m, "Reference",
-                        "phi(t), phi_dot(t), phi_ddot(t) of the VCP reference at one time [m, m/s, m/s^2].")
-      .def(py::init([](ArrayLike phi, ArrayLike phi_dot, ArrayLike phi_ddot) {
-             Reference r;
-             if (!phi.is_none()) r.phi = to_vec3(phi, "phi");
-             if (!phi_dot.is_none()) r.phi_dot = to_vec3(phi_dot, "phi_dot");
-             if (!phi_ddot.is_none()) r.phi_ddot = to_vec3(phi_ddot, "phi_ddot");
-             r.validate("ref");
-             return r;
-           }),
-           py::arg("phi") = py::none(), py::arg("phi_dot") = py::none(), py::arg("phi_ddot") = py::none(),
-           "Each defaults (when omitted or None) to zero.")
-      .def_readonly("phi", &Reference::phi)
-      .def_readonly("phi_dot", &Reference::phi_dot)
-      .def_readonly("phi_ddot", &Reference::phi_ddot)
-      .def("__repr__", &Reference::repr)
-      .def(py::pickle([](const Reference& r) { return py::make_tuple(r.phi, r.phi_dot, r.phi_ddot); },
-                      [](const py::tuple& t) {
-                        Reference r;
-                        r.phi = t[0].cast<Vec3>();
-                        r.phi_dot = t[1].cast<Vec3>();
-                        r.phi_ddot = t[2].cast<Vec3>();
-                        r.validate("ref");
-                        return r;
-                      }));
+  py::class_<Reference> reference(m, "Reference",
+                                  "phi(t), phi_dot(t), phi_ddot(t) of the VCP reference at one time [m, m/s, m/s^2].");
+  def_fields(reference, nullptr, InitArgs::positional_or_keyword);
 
   py::class_<AdaptiveOutput>(m, "AdaptiveOutput", "u = (T, tau) [m/s^2, N m], b_hat_dot [N s/m / s] and f4 of (31).")
       .def_readonly("u", &AdaptiveOutput::u)

@@ -40,24 +40,9 @@ void copy_row_major(const Eigen::Matrix<double, R, C>& m, double* d) {
 py::array_t<double> vector_of(const std::vector<double>& v) { return py::array_t<double>(v.size(), v.data()); }
 
 void bind_references(py::module_& m) {
-  py::class_<SetPoint>(m, "SetPoint", "phi(t) = phi0, a constant VCP set point [m].")
-      .def(py::init([](ArrayLike phi0) {
-             SetPoint s;
-             if (!phi0.is_none()) s.phi0 = to_vec3(phi0, "phi0");
-             s.validate();
-             return s;
-           }),
-           py::arg("phi0") = py::none())
-      .def_readonly("phi0", &SetPoint::phi0)
-      .def("at", &SetPoint::at, py::arg("t"), "The Reference at time t [s].")
-      .def("__repr__", &SetPoint::repr)
-      .def(py::pickle([](const SetPoint& s) { return py::make_tuple(s.phi0); },
-                      [](const py::tuple& t) {
-                        SetPoint s;
-                        s.phi0 = t[0].cast<Vec3>();
-                        return s;
-                      }));
-  const Lissajous d;
+  py::class_<SetPoint> set_point(m, "SetPoint", "phi(t) = phi0, a constant VCP set point [m].");
+  def_fields(set_point, nullptr, InitArgs::positional_or_keyword)
+      .def("at", &SetPoint::at, py::arg("t"), "The Reference at time t [s].");
   // The (35)-(37) parameters of a curve of that form (Lissajous::is_paper_form), else ValueError.
   auto paper_field = [](double (*get)(const Lissajous&)) {
     return [get](const Lissajous& l) {
@@ -65,18 +50,21 @@ void bind_references(py::module_& m) {
         throw InvalidArgument(
             "this Lissajous is not of the form (35)-(37) (x and y amplitudes equal, no z motion, "
             "zero y and z phases), got " +
-            l.repr() + "; read amplitude, multiple, phase, centre");
+            fields_repr(l) + "; read amplitude, multiple, phase, centre");
       return get(l);
     };
   };
-  py::class_<Lissajous>(
+  const Lissajous d;
+  py::class_<Lissajous> lissajous(
       m, "Lissajous",
       "The general Lissajous curve phi_i = centre_i + amplitude_i cos(multiple_i w t + phase_i),\n"
-      "i = x, y, z, w = 2 pi / period (a sine is the cosine with phase -pi/2).\n"
+      "i = x, y, z, w = 2 pi / period (a sine is the cosine with phase -pi/2): Lissajous(amplitude=,\n"
+      "multiple=, phase=, centre=, period=), or Lissajous.general(...) with zero default phase and centre.\n"
       "Lissajous(r_d=, a=, b=, period=, delta=, x0=, y0=, z=) is Eqs. (35)-(37):\n"
       "phi = (x0 + r_d cos(a w t + delta), y0 + r_d cos(b w t), z); its defaults are the paper's\n"
       "r_d = 0.1 m, a = 2, b = 3, period = 1 s, z = 0.3 m, and delta = pi/2 (not given in the paper;\n"
-      "the authors' code's value). Lissajous.general(...) gives any other curve.")
+      "the authors' code's value), and they are the defaults of the general form too.");
+  def_fields(lissajous)
       .def(py::init([](double r_d, double a, double b, double period, double delta, double x0, double y0, double z) {
              Lissajous l = Lissajous::paper(r_d, a, b, period, delta, x0, y0, z);
              l.validate();
@@ -102,11 +90,6 @@ void bind_references(py::module_& m) {
           py::arg("centre") = py::none(), py::arg("period") = 1.0,
           "phi_i = centre_i + amplitude_i cos(multiple_i 2 pi t / period + phase_i): amplitude (3,) [m] >= 0,\n"
           "multiple (3,) [-], phase (3,) [rad] (default 0), centre (3,) [m] (default 0), period [s] > 0.")
-      .def_readonly("amplitude", &Lissajous::amplitude)
-      .def_readonly("multiple", &Lissajous::multiple)
-      .def_readonly("phase", &Lissajous::phase)
-      .def_readonly("centre", &Lissajous::centre)
-      .def_readonly("period", &Lissajous::period)
       .def_property_readonly("is_paper_form", &Lissajous::is_paper_form)
       .def_property_readonly("r_d", paper_field([](const Lissajous& l) { return l.amplitude.x(); }))
       .def_property_readonly("a", paper_field([](const Lissajous& l) { return l.multiple.x(); }))
@@ -115,20 +98,7 @@ void bind_references(py::module_& m) {
       .def_property_readonly("x0", paper_field([](const Lissajous& l) { return l.centre.x(); }))
       .def_property_readonly("y0", paper_field([](const Lissajous& l) { return l.centre.y(); }))
       .def_property_readonly("z", paper_field([](const Lissajous& l) { return l.centre.z(); }))
-      .def("at", &Lissajous::at, py::arg("t"), "The Reference (phi, phi_dot, phi_ddot) at time t [s].")
-      .def("__repr__", &Lissajous::repr)
-      .def(py::pickle(
-          [](const Lissajous& l) { return py::make_tuple(l.amplitude, l.multiple, l.phase, l.centre, l.period); },
-          [](const py::tuple& t) {
-            Lissajous l;
-            l.amplitude = t[0].cast<Vec3>();
-            l.multiple = t[1].cast<Vec3>();
-            l.phase = t[2].cast<Vec3>();
-            l.centre = t[3].cast<Vec3>();
-            l.period = t[4].cast<double>();
-            l.validate();
-            return l;
-          }));
+      .def("at", &Lissajous::at, py::arg("t"), "The Reference (phi, phi_dot, phi_ddot) at time t [s].");
   py::class_<SampledReference>(
       m, "SampledReference",
       "A reference from samples (t_i, phi_i), interpolated by the not-a-knot cubic spline\n"
@@ -145,7 +115,12 @@ void bind_references(py::module_& m) {
                                             [](const Vec3& v, double* o) { copy_row_major<3, 1>(v, o); });
                              })
       .def("at", &SampledReference::at, py::arg("t"), "The Reference at time t [s].")
-      .def("__repr__", &SampledReference::repr);
+      .def("__repr__", [](const SampledReference& s) {
+        py::list span;
+        span.append(s.times().front());
+        span.append(s.times().back());
+        return composed_repr("SampledReference", {{"n", py::int_(s.times().size())}, {"t", span}});
+      });
 }
 
 ReferenceTrajectory to_reference(py::handle obj) {
@@ -449,7 +424,8 @@ void bind_simulation(py::module_& m) {
       .def("__repr__", [](const Simulator& s) {
         return "Simulator(kind='" + std::string(enum_name(s.kind())) + "'" +
                (s.plugin() ? ", controller='" + s.controller_name() + "'" : std::string()) +
-               ", reference=" + repr(s.reference()) + ", options=" + fields_repr(s.options()) + ")";
+               ", reference=" + std::string(py::repr(reference_object(s.reference()))) +
+               ", options=" + fields_repr(s.options()) + ")";
       });
 
   py::class_<PaperScenario>(m, "PaperScenario",
@@ -468,7 +444,8 @@ void bind_simulation(py::module_& m) {
            "Runs the scenario from x0 with b_hat0 and returns the SimulationResult.")
       .def("__repr__", [](const PaperScenario& s) {
         return "PaperScenario(k_c=" + format_double(s.gains.k_c) + ", b_hat0=" + format_double(s.b_hat0) +
-               ", t_final=" + format_double(s.options.t_final) + ", reference=" + s.reference.repr() + ")";
+               ", t_final=" + format_double(s.options.t_final) +
+               ", reference=" + std::string(py::repr(py::cast(s.reference))) + ")";
       });
 }
 

@@ -122,7 +122,8 @@ TEST(ClfQp, BoxHalfspaceClosedFormEqualsTheActiveSetEnumeration) {
     const double spread = a.cwiseAbs().dot(hi - lo);
     const double beta = a.dot(uc) + uniform(-0.8, 0.2) * spread;
     const BoxQpSolution s = solve_box_halfspace_qp(u0, w, a, beta, lo, hi);
-    EXPECT_TRUE(((s.u.array() >= lo.array()) && (s.u.array() <= hi.array())).all()) << s.repr();
+    EXPECT_TRUE(((s.u.array() >= lo.array()) && (s.u.array() <= hi.array())).all())
+        << "u = " << s.u.transpose() << ", lambda = " << s.lambda << ", feasible = " << s.feasible;
     const Brute b = brute_force(u0, w, a, beta, lo, hi);
     if (!s.feasible) {
       ++infeasible;
@@ -330,6 +331,19 @@ TEST(ClfQp, WeightsDefaultToTheLimitsHalfRanges) {
   EXPECT_DOUBLE_EQ(qp.initial_state(), p.b_w);
 }
 
+TEST(ClfQp, InitialStateIsTheModelsDragWhenBHat0IsNotGivenElseTheGivenValue) {
+  const VcpController vcp = paper_vcp();
+  EXPECT_FALSE(ClfQpOptions().b_hat0.has_value());
+  EXPECT_EQ(ClfQpController(vcp, InputLimits::authors_code()).initial_state(), vcp.params().b_w);
+  ClfQpOptions o;
+  o.b_hat0 = vcp.gains().b_lower;
+  EXPECT_EQ(ClfQpController(vcp, InputLimits::authors_code(), o).initial_state(), vcp.gains().b_lower);
+  // not adaptive: z is unused, b_hat0 is not checked against I_b
+  o.adaptive = false;
+  o.b_hat0 = 10.0 * vcp.gains().b_upper;
+  EXPECT_EQ(ClfQpController(vcp, InputLimits::authors_code(), o).initial_state(), *o.b_hat0);
+}
+
 TEST(ClfQp, RejectsOptionsOutsideTheirRulesByName) {
   const VcpController vcp = paper_vcp();
   const auto message = [&](const ClfQpOptions& o, const InputLimits& l = InputLimits::authors_code()) {
@@ -351,7 +365,12 @@ TEST(ClfQp, RejectsOptionsOutsideTheirRulesByName) {
   EXPECT_NE(message(o).find("options.weights"), std::string::npos);
   o = ClfQpOptions();
   o.b_hat0 = 1e-2;
-  EXPECT_NE(message(o).find("options.b_hat0"), std::string::npos);
+  EXPECT_NE(message(o).find("options.b_hat0 (not given: the model's b_w) must lie in I_b"), std::string::npos)
+      << message(o);
+  for (const double bad : {0.0, -1e-4, kInf}) {
+    o.b_hat0 = bad;  // an explicit value must be > 0: 0 no longer stands for "the model's b_w"
+    EXPECT_NE(message(o).find("options.b_hat0 must be finite and > 0 when given"), std::string::npos) << message(o);
+  }
   InputLimits bad;
   bad.torque_max = -1.0;
   EXPECT_NE(message(ClfQpOptions(), bad).find("torque_max"), std::string::npos);

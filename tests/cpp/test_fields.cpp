@@ -12,14 +12,17 @@
 #include <vector>
 
 #include "vcpflight/batch.hpp"
+#include "vcpflight/constrained.hpp"
 #include "vcpflight/controller.hpp"
 #include "vcpflight/estimator.hpp"
+#include "vcpflight/feasibility.hpp"
 #include "vcpflight/fields.hpp"
 #include "vcpflight/flight_conditions.hpp"
 #include "vcpflight/params.hpp"
 #include "vcpflight/robust_adaptation.hpp"
 #include "vcpflight/sensors.hpp"
 #include "vcpflight/simulator.hpp"
+#include "vcpflight/trajectory.hpp"
 #include "vcpflight/wind.hpp"
 
 using namespace vcpflight;
@@ -135,6 +138,15 @@ TEST(FieldLists, NameEveryMemberOfTheirStruct) {
 }
 
 TEST(FieldLists, EqualityDetectsAChangeInEveryField) { check_all(ValueTypes{}); }
+
+TEST(FieldLists, OfTheReferencesAndTheClfQpAndFeasibilityOptionsCoverTheirStructs) {
+  VCPFLIGHT_EXPECT_LIST_COVERS(Reference);
+  VCPFLIGHT_EXPECT_LIST_COVERS(SetPoint);
+  VCPFLIGHT_EXPECT_LIST_COVERS(Lissajous);
+  VCPFLIGHT_EXPECT_LIST_COVERS(ClfQpOptions);
+  VCPFLIGHT_EXPECT_LIST_COVERS(FeasibilityOptions);
+  check_all(Types<Reference, SetPoint, Lissajous, ClfQpOptions, FeasibilityOptions>{});
+}
 
 TEST(FieldLists, EqualityIsExactAndNestedValuesCompareByField) {
   Gains a, b;

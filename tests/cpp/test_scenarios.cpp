@@ -14,7 +14,7 @@ TEST(Scenarios, PaperIsPaperScenarioUnchanged) {
   EXPECT_EQ(s.kind, ControllerKind::Adaptive);
   EXPECT_EQ(s.gains.repr(), p.gains.repr());
   EXPECT_EQ(s.plant.repr(), p.plant.repr());
-  EXPECT_EQ(s.reference.repr(), p.reference.repr());
+  EXPECT_TRUE(s.reference == p.reference);
   EXPECT_EQ(s.b_hat0, p.b_hat0);
   EXPECT_EQ(s.options.t_final, 10.0);
   // the printed numbers (section 7.2)

@@ -19,7 +19,9 @@
 #include <functional>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <typeinfo>
+#include <variant>
 #include <vector>
 
 #include <Eigen/Eigenvalues>
@@ -562,6 +564,34 @@ inline bool all_finite(const StateDerivative& d) {
 }
 
 inline std::string describe(const VehicleParams& p, const State& x) { return p.repr() + " " + x.repr(); }
+
+/// A value with a field list (fields.hpp) of numbers and Eigen vectors as "field=value ...", for
+/// a failure's context (C++ terms; the Python repr is the bindings').
+template <class S>
+std::string describe_fields(const S& s) {
+  std::string out;
+  for_each_field<S>([&](const auto& f) {
+    const auto& v = f.get(s);
+    std::string text;
+    if constexpr (std::is_arithmetic_v<std::decay_t<decltype(v)>>)
+      text = format_double(v);
+    else
+      text = format_matrix(v);
+    out += (out.empty() ? "" : " ") + std::string(f.name) + "=" + text;
+  });
+  return out;
+}
+
+inline std::string describe(const ReferenceTrajectory& r) {
+  return std::visit(
+      [](const auto& v) -> std::string {
+        if constexpr (has_fields_v<std::decay_t<decltype(v)>>)
+          return describe_fields(v);
+        else
+          return "sampled reference of " + std::to_string(v.times().size()) + " samples";
+      },
+      r);
+}
 
 /// Keeps a value alive so that the optimiser cannot drop an unchecked call.
 template <class T>

@@ -176,7 +176,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!outcome(er, "Simulator::run", [&] { res = sim->run(x0.x, b_hat0); })) return 0;
 
   const WithContext context([&] {
-    return sim->plant().repr() + " " + repr(sim->reference()) + " t_final=" + format_double(opt.o.t_final) +
+    return sim->plant().repr() + " " + describe(sim->reference()) + " t_final=" + format_double(opt.o.t_final) +
            " mode=" + (opt.o.mode == ControlMode::Sampled ? "sampled" : "continuous") + " " + x0.x.repr() +
            " b_hat0=" + format_double(b_hat0) + " -> " + (res.success ? "success" : res.message);
   });

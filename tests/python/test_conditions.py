@@ -56,7 +56,22 @@ def test_shaped_lissajous_is_feasible_by_the_check_and_the_blend_starts_at_rest(
     np.testing.assert_array_equal(r0.phi_ddot, np.zeros(3))
     sampled = blend.sampled(3.0, 1e-2)
     assert isinstance(sampled, vf.SampledReference) and sampled.t.shape == (301,)
-    assert "BlendedReference(start=" in repr(blend) and "ScalingResult(value=" in repr(s)
+    assert repr(blend) == f"BlendedReference(start=[0.0, 0.0, 0.05], duration=1.0, target={s.reference!r})"
+    assert repr(s) == (
+        f"ScalingResult(value={s.value!r}, infeasible_value={s.infeasible_value!r}, "
+        f"evaluations={s.evaluations}, reference={s.reference!r})"
+    )
+
+
+def test_feasibility_report_repr_names_the_demand_against_the_limits():
+    r = vf.check_feasibility(
+        P, G3, vf.SetPoint([0, 0, 0.3]), LIMITS, vf.FeasibilityOptions(t_final=0.1, dt=1e-2)
+    )
+    assert repr(r) == (
+        f"FeasibilityReport(feasible=True, thrust_min={r.thrust_min!r}, thrust_max={r.thrust_max!r}, "
+        f"torque_peak={r.torque_peak.tolist()!r}, max_tilt={r.max_tilt!r}, infeasible_fraction=0.0, "
+        "first_infeasible_time=-1.0, samples=11)"
+    )
 
 
 def test_mocap_noise_matches_its_parameters_and_zero_noise_is_the_truth():

@@ -172,6 +172,51 @@ def test_clf_qp_options_are_validated_with_the_rule_in_the_message():
         vf.solve_box_halfspace_qp(np.zeros(4), np.ones(4), np.ones(4), 0.0, np.ones(4), -np.ones(4))
 
 
+def test_clf_qp_b_hat0_not_given_is_the_models_b_w_and_an_explicit_value_must_be_positive():
+    vcp = paper_vcp()
+    limits = vf.InputLimits.authors_code()
+    assert vf.ClfQpOptions().b_hat0 is None and vf.ClfQpOptions(b_hat0=None) == vf.ClfQpOptions()
+    assert vf.ClfQpController(vcp, limits).initial_state() == vcp.params.b_w
+    b = vcp.gains.b_lower
+    assert vf.ClfQpOptions(b_hat0=b).b_hat0 == b
+    assert vf.ClfQpController(vcp, limits, vf.ClfQpOptions(b_hat0=b)).initial_state() == b
+    # 0 no longer stands for the model's b_w: it is refused, as any value not > 0
+    for bad in (0.0, -1e-4, float("inf")):
+        with pytest.raises(ValueError, match=r"options.b_hat0 must be finite and > 0 when given, got "):
+            vf.ClfQpOptions(b_hat0=bad)
+        with pytest.raises(ValueError, match=r"options.b_hat0 must be finite and > 0 when given"):
+            vf.ClfQpOptions().replace(b_hat0=bad)
+    with pytest.raises(ValueError, match=r"options.b_hat0 \(not given: the model's b_w\) must lie in I_b"):
+        vf.ClfQpController(vcp, limits, vf.ClfQpOptions(b_hat0=10 * vcp.gains.b_upper))
+    with pytest.raises(TypeError, match="b_hat0 must be"):
+        vf.ClfQpOptions().replace(b_hat0="b_w")
+    with pytest.raises(
+        TypeError, match=r"b_hat0: typing.SupportsFloat \| typing.SupportsIndex \| None = None"
+    ):
+        vf.ClfQpOptions(b_hat0="b_w")
+
+
+def test_clf_qp_reprs_show_what_is_in_use():
+    assert repr(vf.ClfQpOptions()) == (
+        "ClfQpOptions(decay_rate=0.0, weights=[0.0, 0.0, 0.0, 0.0], adaptive=True, b_hat0=None)"
+    )
+    vcp = paper_vcp()
+    qp = vf.ClfQpController(vcp, vf.InputLimits.authors_code())
+    text = repr(qp)
+    assert text.startswith(
+        f"ClfQpController(decay_rate={qp.decay_rate!r}, max_decay_rate={qp.max_decay_rate!r}, "
+    )
+    assert (
+        f"lower={qp.lower.tolist()!r}, upper={qp.upper.tolist()!r}, weights={qp.weights.tolist()!r}" in text
+    )
+    assert text.endswith(f"adaptive=True, b_hat0={vcp.params.b_w!r}, vcp={vcp!r})")
+    s = vf.solve_box_halfspace_qp(
+        np.zeros(4), np.ones(4), np.array([1.0, 0, 0, 0]), -1.0, -np.ones(4), np.ones(4)
+    )
+    assert repr(s) == "BoxQpSolution(u=[-1.0, 0.0, 0.0, 0.0], lambda_=1.0, feasible=True)"
+    assert (s.lambda_, s.feasible) == (1.0, True)
+
+
 def test_clf_qp_closes_the_loop_on_the_shaped_reference_within_the_authors_limits():
     sc = vf.PaperScenario.make(3.0)
     limits = vf.InputLimits.authors_code()

@@ -354,7 +354,7 @@ def test_controller_steps_refuse_invalid_arguments(x, b_hat, value, k):
     refused(lambda: c.transform.lf2_eta1(x, b_w=b_hat), "b_w ")
     # a Reference rebuilt from a pickle is validated like a constructed one
     r = vf.Reference.__new__(vf.Reference)
-    refused(lambda: r.__setstate__((phi, np.zeros(3), np.zeros(3))), "ref.phi ")
+    refused(lambda: r.__setstate__({"phi": phi, "phi_dot": np.zeros(3), "phi_ddot": np.zeros(3)}), "ref.phi ")
 
 
 @VALIDATION

@@ -21,6 +21,17 @@ EXAMPLES = [
     (vf.VehicleParams, vf.VehicleParams(m=90e-6, l=8e-3, torque_bias=[1e-8, -2e-8, 0.0])),
     (vf.Gains, vf.Gains(alpha=2.5, k_c=3.0, Q_c=np.diag([50.0, 50, 50, 5, 5, 5]), k_p=2e6, k_p_grid=11)),
     (vf.InputLimits, vf.InputLimits.authors_code()),
+    (vf.Reference, vf.Reference(phi=[0.1, -0.2, 0.3], phi_dot=[1.0, 0.0, 0.0], phi_ddot=[0.0, 0.0, -9.81])),
+    (vf.SetPoint, vf.SetPoint(phi0=[0.0, 0.1, 0.3])),
+    (
+        vf.Lissajous,
+        vf.Lissajous(amplitude=[0.1, 0.05, 0.02], multiple=[3, 2, 0.5], phase=[0, -1.5, 1], period=3.0),
+    ),
+    (vf.ClfQpOptions, vf.ClfQpOptions(decay_rate=5.0, weights=[1, 2, 3, 4], adaptive=False, b_hat0=2e-4)),
+    (
+        vf.FeasibilityOptions,
+        vf.FeasibilityOptions(t_final=2.0, dt=1e-3, R0=[[0, -1, 0], [1, 0, 0], [0, 0, 1]], keep_history=True),
+    ),
     (vf.MocapParams, vf.MocapParams(rate=250.0, latency=0.0)),
     (vf.GyroParams, vf.GyroParams(bias0=[0.01, 0.0, -0.02])),
     (vf.AttitudeFilterParams, vf.AttitudeFilterParams(initial_bias_std=0.05)),

@@ -60,10 +60,12 @@
 /// clipping only when clipping breaks V_dot <= -c V, and then trades the channels by the Lyapunov
 /// gradient a instead of by the demanded acceleration.
 
-#include <string>
+#include <optional>
+#include <tuple>
 
 #include "vcpflight/control_interface.hpp"
 #include "vcpflight/controller.hpp"
+#include "vcpflight/fields.hpp"
 #include "vcpflight/types.hpp"
 
 namespace vcpflight {
@@ -75,7 +77,6 @@ struct BoxQpSolution {
   Input u = Input::Zero();  ///< the minimiser (or, when infeasible, the limit lambda -> inf)
   double lambda = 0.0;      ///< the half-space's multiplier (inf when infeasible)
   bool feasible = true;     ///< some box point meets a^T u <= beta
-  std::string repr() const;
 };
 
 /// min 1/2 (u - u0)^T diag(w) (u - u0) s.t. a^T u <= beta, lo <= u <= hi, in closed form (see
@@ -98,10 +99,25 @@ struct ClfQpOptions {
   /// true: b_hat is the controller's state z, adapted by (31) with projection onto I_b (the input of
   /// (33) with b_hat); false: the model's b_w, z unused.
   bool adaptive = true;
-  /// z at t = 0 when adaptive [N s/m]: 0 selects the model's b_w; must lie in I_b.
-  double b_hat0 = 0.0;
+  /// z at t = 0 when adaptive [N s/m], > 0 when given (and in I_b); not given (std::nullopt, None in
+  /// Python) selects the model's b_w. The value in use is ClfQpController::initial_state().
+  std::optional<double> b_hat0;
   void validate() const;
-  std::string repr() const;
+
+  /// The field list (fields.hpp): equality here; constructor, attributes, replace, pickling and
+  /// repr in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("decay_rate", &ClfQpOptions::decay_rate,
+              "c of V_dot <= -c V [1/s], in [0, c_max]; 0: c_max, the decay (33) achieves"),
+        field("weights", &ClfQpOptions::weights,
+              "diagonal of W (4,); all 0: 1 / half range^2 of the limits, else every entry finite and > 0"),
+        field("adaptive", &ClfQpOptions::adaptive,
+              "b_hat adapted by (31) as the controller's state, else the model's b_w"),
+        field("b_hat0", &ClfQpOptions::b_hat0,
+              "b_hat at t = 0 when adaptive [N s/m], > 0 and in I_b; None (not given): the model's b_w"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(ClfQpOptions)
 };
 
 /// One step of the CLF-QP controller with everything behind it (for tests and studies).
@@ -148,7 +164,6 @@ class ClfQpController {
   ClfQpStep step(const State& x, const Reference& ref, double b_hat) const;
   /// step() unchecked.
   ClfQpStep step_unchecked(const State& x, const Reference& ref, double b_hat) const;
-  std::string repr() const;
 
  private:
   VcpController vcp_;

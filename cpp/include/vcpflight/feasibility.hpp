@@ -16,10 +16,11 @@
 /// starts on the reference applies, see the tests), so the answer depends on the reference,
 /// the vehicle, alpha, k_w and the initial attitude, and on nothing else.
 
-#include <string>
+#include <tuple>
 #include <vector>
 
 #include "vcpflight/controller.hpp"
+#include "vcpflight/fields.hpp"
 #include "vcpflight/params.hpp"
 #include "vcpflight/simulator.hpp"
 #include "vcpflight/trajectory.hpp"
@@ -35,7 +36,19 @@ struct FeasibilityOptions {
   Vec3 omega0 = Vec3::Zero();  ///< body angular velocity at t = 0 [rad/s]
   bool keep_history = false;   ///< keep t, u and the tilt at every step in the report
   void validate() const;
-  std::string repr() const;
+
+  /// The field list (fields.hpp): equality here; constructor, attributes, replace, pickling and
+  /// repr in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("t_final", &FeasibilityOptions::t_final, "horizon [s], > 0"),
+        field("dt", &FeasibilityOptions::dt,
+              "RK4 step and sampling of the demanded input [s], > 0, t_final / dt <= 1e7"),
+        field("R0", &FeasibilityOptions::R0, "attitude at t = 0 (3 x 3), a rotation"),
+        field("omega0", &FeasibilityOptions::omega0, "body angular velocity at t = 0 (3,) [rad/s]"),
+        field("keep_history", &FeasibilityOptions::keep_history, "keep t, u and the tilt at every step in the report"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(FeasibilityOptions)
 };
 
 /// What a reference demands of a vehicle, against its limits. SI units, angles in rad.
@@ -62,7 +75,6 @@ struct FeasibilityReport {
   std::vector<double> t;     ///< [s]
   std::vector<Input> u;      ///< demanded (T, tau) [m/s^2, N m]
   std::vector<double> tilt;  ///< [rad]
-  std::string repr() const;
 };
 
 /// The exact tracking inverse of the reference for the vehicle `params` (its b_w is the drag
@@ -80,7 +92,6 @@ struct ScalingResult {
   int evaluations = 0;            ///< feasibility checks made
   FeasibilityReport report;       ///< the check at `value`
   Lissajous reference;            ///< the Lissajous curve with `value` in place
-  std::string repr() const;
 };
 
 /// Time scaling of a Lissajous curve (35)-(37): the shortest period in [base.period,
@@ -118,7 +129,6 @@ class BlendedReference {
   const Vec3& start() const { return start_; }
   double duration() const { return duration_; }
   const ReferenceTrajectory& target() const { return target_; }
-  std::string repr() const;
 
  private:
   Vec3 start_;

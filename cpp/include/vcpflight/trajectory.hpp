@@ -4,10 +4,11 @@
 /// given as samples, interpolated by a C^2 cubic spline. A reference is a std::variant, so
 /// evaluating it in the simulator's inner loop involves no virtual call.
 
-#include <string>
+#include <tuple>
 #include <variant>
 #include <vector>
 
+#include "vcpflight/fields.hpp"
 #include "vcpflight/types.hpp"
 
 namespace vcpflight {
@@ -18,7 +19,15 @@ struct Reference {
   Vec3 phi_dot = Vec3::Zero();   ///< [m/s]
   Vec3 phi_ddot = Vec3::Zero();  ///< [m/s^2]
   void validate(const char* name = "ref") const;
-  std::string repr() const;
+
+  /// The field list (fields.hpp): equality here; constructor, attributes, replace, pickling and
+  /// repr in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(field("phi", &Reference::phi, "desired VCP position (3,) [m]"),
+                           field("phi_dot", &Reference::phi_dot, "its velocity (3,) [m/s]"),
+                           field("phi_ddot", &Reference::phi_ddot, "its acceleration (3,) [m/s^2]"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(Reference)
 };
 
 /// phi(t) = phi0, a constant set point [m].
@@ -26,7 +35,9 @@ struct SetPoint {
   Vec3 phi0 = Vec3::Zero();
   Reference at(double t) const;
   void validate() const;
-  std::string repr() const;
+
+  static constexpr auto fields() { return std::make_tuple(field("phi0", &SetPoint::phi0, "the set point (3,) [m]")); }
+  VCPFLIGHT_FIELDS_EQUALITY(SetPoint)
 };
 
 /// The general Lissajous curve, one cosine per axis:
@@ -52,7 +63,16 @@ struct Lissajous {
   bool is_paper_form() const;
   Reference at(double t) const;
   void validate() const;
-  std::string repr() const;
+
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("amplitude", &Lissajous::amplitude, "amplitude per axis (3,) [m], each >= 0"),
+        field("multiple", &Lissajous::multiple, "frequency multiple of 2 pi / period per axis (3,) [-]"),
+        field("phase", &Lissajous::phase, "phase per axis (3,) [rad]"),
+        field("centre", &Lissajous::centre, "centre (offset) (3,) [m]"),
+        field("period", &Lissajous::period, "T_period [s], > 0"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(Lissajous)
 };
 
 /// A reference from samples (t_i, phi_i), i = 0..n-1 (n >= 2, t strictly increasing),
@@ -67,7 +87,6 @@ class SampledReference {
   Reference at(double t) const;
   const std::vector<double>& times() const { return t_; }
   const std::vector<Vec3>& samples() const { return phi_; }
-  std::string repr() const;
 
  private:
   std::vector<double> t_;
@@ -80,6 +99,5 @@ using ReferenceTrajectory = std::variant<SetPoint, Lissajous, SampledReference>;
 
 /// phi, phi_dot, phi_ddot of a reference at time t.
 Reference evaluate(const ReferenceTrajectory& ref, double t);
-std::string repr(const ReferenceTrajectory& ref);
 
 }  // namespace vcpflight

@@ -706,25 +706,40 @@ class Reference:
     """
     phi(t), phi_dot(t), phi_ddot(t) of the VCP reference at one time [m, m/s, m/s^2].
     """
-    def __getstate__(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]]:
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
         ...
     def __init__(self, phi: numpy.typing.ArrayLike | None = None, phi_dot: numpy.typing.ArrayLike | None = None, phi_ddot: numpy.typing.ArrayLike | None = None) -> None:
         """
-        Each defaults (when omitted or None) to zero.
+        phi: desired VCP position (3,) [m] (None: the default)
+        phi_dot: its velocity (3,) [m/s] (None: the default)
+        phi_ddot: its acceleration (3,) [m/s^2] (None: the default)
         """
     def __repr__(self) -> str:
         ...
-    def __setstate__(self, arg0: tuple) -> None:
+    def __setstate__(self, arg0: dict) -> None:
         ...
+    def replace(self, **kwargs) -> Reference:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def phi(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        desired VCP position (3,) [m]
+        """
     @property
     def phi_ddot(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        its acceleration (3,) [m/s^2]
+        """
     @property
     def phi_dot(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        its velocity (3,) [m/s]
+        """
 class AdaptiveOutput:
     """
     u = (T, tau) [m/s^2, N m], b_hat_dot [N s/m / s] and f4 of (31).
@@ -1441,62 +1456,95 @@ class SetPoint:
     """
     phi(t) = phi0, a constant VCP set point [m].
     """
-    def __getstate__(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]]:
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
         ...
     def __init__(self, phi0: numpy.typing.ArrayLike | None = None) -> None:
-        ...
+        """
+        phi0: the set point (3,) [m] (None: the default)
+        """
     def __repr__(self) -> str:
         ...
-    def __setstate__(self, arg0: tuple) -> None:
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def at(self, t: typing.SupportsFloat | typing.SupportsIndex) -> Reference:
         """
         The Reference at time t [s].
         """
+    def replace(self, **kwargs) -> SetPoint:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def phi0(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        the set point (3,) [m]
+        """
 class Lissajous:
     """
     The general Lissajous curve phi_i = centre_i + amplitude_i cos(multiple_i w t + phase_i),
-    i = x, y, z, w = 2 pi / period (a sine is the cosine with phase -pi/2).
+    i = x, y, z, w = 2 pi / period (a sine is the cosine with phase -pi/2): Lissajous(amplitude=,
+    multiple=, phase=, centre=, period=), or Lissajous.general(...) with zero default phase and centre.
     Lissajous(r_d=, a=, b=, period=, delta=, x0=, y0=, z=) is Eqs. (35)-(37):
     phi = (x0 + r_d cos(a w t + delta), y0 + r_d cos(b w t), z); its defaults are the paper's
     r_d = 0.1 m, a = 2, b = 3, period = 1 s, z = 0.3 m, and delta = pi/2 (not given in the paper;
-    the authors' code's value). Lissajous.general(...) gives any other curve.
+    the authors' code's value), and they are the defaults of the general form too.
     """
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
     @staticmethod
     def general(*, amplitude: numpy.typing.ArrayLike, multiple: numpy.typing.ArrayLike, phase: numpy.typing.ArrayLike | None = None, centre: numpy.typing.ArrayLike | None = None, period: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> Lissajous:
         """
         phi_i = centre_i + amplitude_i cos(multiple_i 2 pi t / period + phase_i): amplitude (3,) [m] >= 0,
         multiple (3,) [-], phase (3,) [rad] (default 0), centre (3,) [m] (default 0), period [s] > 0.
         """
-    def __getstate__(self) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], float]:
+    def __eq__(self, other: typing.Any) -> bool:
         ...
+    def __getstate__(self) -> dict:
+        ...
+    @typing.overload
+    def __init__(self, *, amplitude: numpy.typing.ArrayLike | None = None, multiple: numpy.typing.ArrayLike | None = None, phase: numpy.typing.ArrayLike | None = None, centre: numpy.typing.ArrayLike | None = None, period: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
+        """
+        amplitude: amplitude per axis (3,) [m], each >= 0 (None: the default)
+        multiple: frequency multiple of 2 pi / period per axis (3,) [-] (None: the default)
+        phase: phase per axis (3,) [rad] (None: the default)
+        centre: centre (offset) (3,) [m] (None: the default)
+        period: T_period [s], > 0
+        """
+    @typing.overload
     def __init__(self, *, r_d: typing.SupportsFloat | typing.SupportsIndex = 0.1, a: typing.SupportsFloat | typing.SupportsIndex = 2.0, b: typing.SupportsFloat | typing.SupportsIndex = 3.0, period: typing.SupportsFloat | typing.SupportsIndex = 1.0, delta: typing.SupportsFloat | typing.SupportsIndex = 1.5707963267948966, x0: typing.SupportsFloat | typing.SupportsIndex = 0.0, y0: typing.SupportsFloat | typing.SupportsIndex = 0.0, z: typing.SupportsFloat | typing.SupportsIndex = 0.3) -> None:
         """
         Eqs. (35)-(37): r_d [m] >= 0, a, b [-], period [s] > 0, delta [rad], x0, y0, z [m].
         """
     def __repr__(self) -> str:
         ...
-    def __setstate__(self, arg0: tuple) -> None:
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def at(self, t: typing.SupportsFloat | typing.SupportsIndex) -> Reference:
         """
         The Reference (phi, phi_dot, phi_ddot) at time t [s].
+        """
+    def replace(self, **kwargs) -> Lissajous:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
         """
     @property
     def a(self) -> float:
         ...
     @property
     def amplitude(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        amplitude per axis (3,) [m], each >= 0
+        """
     @property
     def b(self) -> float:
         ...
     @property
     def centre(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        centre (offset) (3,) [m]
+        """
     @property
     def delta(self) -> float:
         ...
@@ -1505,13 +1553,19 @@ class Lissajous:
         ...
     @property
     def multiple(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        frequency multiple of 2 pi / period per axis (3,) [-]
+        """
     @property
     def period(self) -> float:
-        ...
+        """
+        T_period [s], > 0
+        """
     @property
     def phase(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        phase per axis (3,) [rad]
+        """
     @property
     def r_d(self) -> float:
         ...
@@ -2504,24 +2558,48 @@ class ClfQpOptions:
     """
     Options of ClfQpController: decay_rate c [1/s] (0: the decay (33) achieves),
     weights diag(W) (all 0: 1 / half range^2 of the limits), adaptive (b_hat by (31))
-    and b_hat0 [N s/m] (0: the model's b_w).
+    and b_hat0 [N s/m] (None: the model's b_w).
     """
-    def __init__(self, *, decay_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, weights: numpy.typing.ArrayLike | None = None, adaptive: bool = True, b_hat0: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
         ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, decay_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, weights: numpy.typing.ArrayLike | None = None, adaptive: bool = True, b_hat0: typing.SupportsFloat | typing.SupportsIndex | None = None) -> None:
+        """
+        decay_rate: c of V_dot <= -c V [1/s], in [0, c_max]; 0: c_max, the decay (33) achieves
+        weights: diagonal of W (4,); all 0: 1 / half range^2 of the limits, else every entry finite and > 0 (None: the default)
+        adaptive: b_hat adapted by (31) as the controller's state, else the model's b_w
+        b_hat0: b_hat at t = 0 when adaptive [N s/m], > 0 and in I_b; None (not given): the model's b_w
+        """
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def replace(self, **kwargs) -> ClfQpOptions:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def adaptive(self) -> bool:
-        ...
+        """
+        b_hat adapted by (31) as the controller's state, else the model's b_w
+        """
     @property
-    def b_hat0(self) -> float:
-        ...
+    def b_hat0(self) -> float | None:
+        """
+        b_hat at t = 0 when adaptive [N s/m], > 0 and in I_b; None (not given): the model's b_w
+        """
     @property
     def decay_rate(self) -> float:
-        ...
+        """
+        c of V_dot <= -c V [1/s], in [0, c_max]; 0: c_max, the decay (33) achieves
+        """
     @property
     def weights(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
-        ...
+        """
+        diagonal of W (4,); all 0: 1 / half range^2 of the limits, else every entry finite and > 0
+        """
 class ClfQpStep:
     """
     One step of ClfQpController with the terms behind it.
@@ -2631,25 +2709,52 @@ class FeasibilityOptions:
     Options of check_feasibility: horizon t_final [s], RK4 step dt [s], initial attitude R0
     and body rate omega0 [rad/s] of the zero dynamics, keep_history (t, u, tilt per step).
     """
-    def __init__(self, *, t_final: typing.SupportsFloat | typing.SupportsIndex = 10.0, dt: typing.SupportsFloat | typing.SupportsIndex = 0.0001, R0: numpy.typing.ArrayLike | None = None, omega0: numpy.typing.ArrayLike | None = None, keep_history: bool = False) -> None:
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
         ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, t_final: typing.SupportsFloat | typing.SupportsIndex = 10.0, dt: typing.SupportsFloat | typing.SupportsIndex = 0.0001, R0: numpy.typing.ArrayLike | None = None, omega0: numpy.typing.ArrayLike | None = None, keep_history: bool = False) -> None:
+        """
+        t_final: horizon [s], > 0
+        dt: RK4 step and sampling of the demanded input [s], > 0, t_final / dt <= 1e7
+        R0: attitude at t = 0 (3 x 3), a rotation (None: the default)
+        omega0: body angular velocity at t = 0 (3,) [rad/s] (None: the default)
+        keep_history: keep t, u and the tilt at every step in the report
+        """
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def replace(self, **kwargs) -> FeasibilityOptions:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def R0(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]:
-        ...
+        """
+        attitude at t = 0 (3 x 3), a rotation
+        """
     @property
     def dt(self) -> float:
-        ...
+        """
+        RK4 step and sampling of the demanded input [s], > 0, t_final / dt <= 1e7
+        """
     @property
     def keep_history(self) -> bool:
-        ...
+        """
+        keep t, u and the tilt at every step in the report
+        """
     @property
     def omega0(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        ...
+        """
+        body angular velocity at t = 0 (3,) [rad/s]
+        """
     @property
     def t_final(self) -> float:
-        ...
+        """
+        horizon [s], > 0
+        """
 class FeasibilityReport:
     """
     What a reference demands (the exact tracking inverse) against the limits: demanded

@@ -561,7 +561,13 @@ inline bool all_finite(const StateDerivative& d) {
   return d.r_dot.allFinite() && d.R_dot.allFinite() && d.v_dot.allFinite() && d.omega_dot.allFinite();
 }
 
-inline std::string describe(const VehicleParams& p, const State& x) { return p.repr() + " " + x.repr(); }
+/// x as the fuzz targets report it: "r=[...] R=[[...], ...] v=[...] omega=[...]".
+inline std::string describe(const State& x) {
+  return "r=" + format_matrix(x.r) + " R=" + format_matrix(x.R) + " v=" + format_matrix(x.v) +
+         " omega=" + format_matrix(x.omega);
+}
+
+inline std::string describe(const VehicleParams& p, const State& x) { return p.repr() + " " + describe(x); }
 
 /// Keeps a value alive so that the optimiser cannot drop an unchecked call.
 template <class T>

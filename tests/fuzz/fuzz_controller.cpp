@@ -61,15 +61,16 @@ void check_steps(const VcpController& c, bool controller_sane, Bytes& in) {
   const auto finite_out = [](const AdaptiveOutput& o) {
     return o.u.allFinite() && std::isfinite(o.f4) && std::isfinite(o.b_hat_dot);
   };
-  FUZZ_CHECK(!ok_pfl || u_pfl.allFinite(), x.x.repr() + " " + ref.ref.repr());
-  FUZZ_CHECK(!ok_adapt || finite_out(out_adapt), x.x.repr() + " b_hat=" + format_double(b_hat));
-  FUZZ_CHECK(!ok_track || finite_out(out_track), x.x.repr() + " " + ref.ref.repr() + " b_hat=" + format_double(b_hat));
-  FUZZ_CHECK(!ok_f4 || std::isfinite(f4), x.x.repr() + " " + ref.ref.repr());
+  FUZZ_CHECK(!ok_pfl || u_pfl.allFinite(), describe(x.x) + " " + ref.ref.repr());
+  FUZZ_CHECK(!ok_adapt || finite_out(out_adapt), describe(x.x) + " b_hat=" + format_double(b_hat));
+  FUZZ_CHECK(!ok_track || finite_out(out_track),
+             describe(x.x) + " " + ref.ref.repr() + " b_hat=" + format_double(b_hat));
+  FUZZ_CHECK(!ok_f4 || std::isfinite(f4), describe(x.x) + " " + ref.ref.repr());
   double V = 0;
   const bool ok_V = outcome(exr, "lyapunov_V", [&] { V = lyapunov_V(c, x.x, ref.ref); });
 
   if (!(sane && ok_pfl && ok_adapt && ok_track && ok_f4 && ok_V)) return;
-  const std::string ctx = c.repr() + " " + x.x.repr() + " " + ref.ref.repr() + " b_hat=" + format_double(b_hat);
+  const std::string ctx = c.repr() + " " + describe(x.x) + " " + ref.ref.repr() + " b_hat=" + format_double(b_hat);
 
   // finite, and the unchecked versions (the simulator's inner loop) agree
   FUZZ_CHECK(u_pfl.allFinite(), ctx);

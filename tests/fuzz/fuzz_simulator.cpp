@@ -177,7 +177,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
   const WithContext context([&] {
     return sim->plant().repr() + " " + repr(sim->reference()) + " t_final=" + format_double(opt.o.t_final) +
-           " mode=" + (opt.o.mode == ControlMode::Sampled ? "sampled" : "continuous") + " " + x0.x.repr() +
+           " mode=" + (opt.o.mode == ControlMode::Sampled ? "sampled" : "continuous") + " " + describe(x0.x) +
            " b_hat0=" + format_double(b_hat0) + " -> " + (res.success ? "success" : res.message);
   });
   const std::size_t n = res.t.size();

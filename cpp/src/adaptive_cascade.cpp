@@ -3,7 +3,6 @@
 #include "vcpflight/adaptive_cascade.hpp"
 
 #include <algorithm>
-#include <sstream>
 
 #include "vcpflight/validation.hpp"
 
@@ -26,14 +25,6 @@ void AdaptiveCascadeGains::validate() const {
   require_positive(c_att, "gains.c_att");
   require_positive(gamma_z, "gains.gamma_z");
   require_positive(c_z, "gains.c_z");
-}
-
-std::string AdaptiveCascadeGains::repr() const {
-  std::ostringstream os;
-  os << "AdaptiveCascadeGains(cascade=" << cascade.repr() << ", gamma_att=" << format_double(gamma_att)
-     << ", c_att=" << format_double(c_att) << ", gamma_z=" << format_double(gamma_z) << ", c_z=" << format_double(c_z)
-     << ")";
-  return os.str();
 }
 
 AdaptiveCascadeController::AdaptiveCascadeController(const VehicleParams& model, const AdaptiveCascadeGains& gains,
@@ -104,10 +95,6 @@ AdaptiveCascadeController::Z AdaptiveCascadeController::estimate_rate(const Stat
   Z zd;
   control(x, ref, z, u, zd);
   return zd;
-}
-
-std::string AdaptiveCascadeController::repr() const {
-  return "AdaptiveCascadeController(model=" + params().repr() + ", gains=" + g_.repr() + ")";
 }
 
 }  // namespace vcpflight

@@ -2,7 +2,6 @@
 // after Ma, Chirarattananon, Fuller and Wood (2013); see baselines.hpp for what is assumed.
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "vcpflight/baselines.hpp"
 #include "vcpflight/validation.hpp"
@@ -35,17 +34,6 @@ void CascadeGains::validate() const {
   require_positive(k_att_rate, "gains.k_att_rate");
   require_nonnegative(k_yaw_rate, "gains.k_yaw_rate");
   require_finite(com_offset, "gains.com_offset");
-}
-
-std::string CascadeGains::repr() const {
-  std::ostringstream os;
-  os << "CascadeGains(k_z=" << format_double(k_z) << ", k_vz=" << format_double(k_vz)
-     << ", k_xy=" << format_double(k_xy) << ", k_vxy=" << format_double(k_vxy)
-     << ", max_tilt=" << format_double(max_tilt) << ", k_att=" << format_double(k_att)
-     << ", k_att_rate=" << format_double(k_att_rate) << ", k_yaw_rate=" << format_double(k_yaw_rate)
-     << ", com_offset=" << format_double(com_offset) << ", drag_feedforward=" << (drag_feedforward ? "True" : "False")
-     << ")";
-  return os.str();
 }
 
 CascadeController::CascadeController(const VehicleParams& model, const CascadeGains& gains) : p_(model), g_(gains) {
@@ -100,10 +88,6 @@ Input CascadeController::input(const State& x, const Reference& ref) const {
   x.validate("x");
   ref.validate("ref");
   return control(0.0, x, ref).u;
-}
-
-std::string CascadeController::repr() const {
-  return "CascadeController(model=" + p_.repr() + ", gains=" + g_.repr() + ")";
 }
 
 }  // namespace vcpflight

@@ -14,11 +14,6 @@ void State::validate(const char* name) const {
   require_rotation(R, {name, ".R"});
 }
 
-std::string State::repr() const {
-  return "State(r=" + format_matrix(r) + ", R=" + format_matrix(R) + ", v=" + format_matrix(v) +
-         ", omega=" + format_matrix(omega) + ")";
-}
-
 namespace {
 // v + R (omega x r_w): the velocity of the wings' centre of pressure.
 inline Vec3 cop_velocity(const VehicleParams& p, const State& x) {

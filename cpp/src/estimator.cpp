@@ -1,7 +1,6 @@
 #include "vcpflight/estimator.hpp"
 
 #include <cmath>
-#include <sstream>
 
 #include <Eigen/Cholesky>
 
@@ -24,15 +23,6 @@ void AttitudeFilterParams::validate() const {
   require_positive(attitude_std, "attitude_filter.attitude_std");
   require_positive(initial_attitude_std, "attitude_filter.initial_attitude_std");
   require_positive(initial_bias_std, "attitude_filter.initial_bias_std");
-}
-
-std::string AttitudeFilterParams::repr() const {
-  std::ostringstream os;
-  os << "AttitudeFilterParams(noise_density=" << format_double(noise_density)
-     << ", bias_walk=" << format_double(bias_walk) << ", attitude_std=" << format_double(attitude_std)
-     << ", initial_attitude_std=" << format_double(initial_attitude_std)
-     << ", initial_bias_std=" << format_double(initial_bias_std) << ")";
-  return os.str();
 }
 
 AttitudeFilter::AttitudeFilter(const AttitudeFilterParams& params, const Mat3& R0, const Vec3& bias0)
@@ -78,24 +68,11 @@ double AttitudeFilter::nees(const Mat3& R_true, const Vec3& b_true) const {
   return e.dot(P_.ldlt().solve(e));
 }
 
-std::string AttitudeFilter::repr() const {
-  return "AttitudeFilter(R=" + format_matrix(R_) + ", bias=" + format_matrix(b_.transpose()) + ")";
-}
-
 void PositionFilterParams::validate() const {
   require_positive(accel_psd, "position_filter.accel_psd");
   require_positive(position_std, "position_filter.position_std");
   require_positive(initial_position_std, "position_filter.initial_position_std");
   require_positive(initial_velocity_std, "position_filter.initial_velocity_std");
-}
-
-std::string PositionFilterParams::repr() const {
-  std::ostringstream os;
-  os << "PositionFilterParams(accel_psd=" << format_double(accel_psd)
-     << ", position_std=" << format_double(position_std)
-     << ", initial_position_std=" << format_double(initial_position_std)
-     << ", initial_velocity_std=" << format_double(initial_velocity_std) << ")";
-  return os.str();
 }
 
 PositionFilter::PositionFilter(const PositionFilterParams& params, const Vec3& r0, const Vec3& v0)
@@ -138,10 +115,6 @@ double PositionFilter::nees(const Vec3& r_true, const Vec3& v_true) const {
     sum += e.dot(Pinv * e);
   }
   return sum;
-}
-
-std::string PositionFilter::repr() const {
-  return "PositionFilter(r=" + format_matrix(r_.transpose()) + ", v=" + format_matrix(v_.transpose()) + ")";
 }
 
 }  // namespace vcpflight

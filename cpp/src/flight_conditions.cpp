@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
 
 #include "vcpflight/batch.hpp"
 #include "vcpflight/so3.hpp"
@@ -52,12 +51,6 @@ std::vector<double> WindOptions::breakpoints(double t0, double t1) const {
   return out;
 }
 
-std::string WindOptions::repr() const {
-  std::ostringstream os;
-  os << "WindOptions(field=" << field.repr() << ", turbulence=" << turbulence.repr() << ", seed=" << seed << ")";
-  return os.str();
-}
-
 // ---------------------------------------------------------------------------------------
 // SensingOptions
 
@@ -66,15 +59,6 @@ void SensingOptions::validate() const {
   prefixed("options.sensing.", [&] { gyro.validate(); });
   prefixed("options.sensing.", [&] { attitude_filter.validate(); });
   prefixed("options.sensing.", [&] { position_filter.validate(); });
-}
-
-std::string SensingOptions::repr() const {
-  std::ostringstream os;
-  os << "SensingOptions(enabled=" << (enabled ? "True" : "False") << ", mocap=" << mocap.repr()
-     << ", gyro=" << gyro.repr() << ", estimator=" << (estimator ? "True" : "False")
-     << ", attitude_filter=" << attitude_filter.repr() << ", position_filter=" << position_filter.repr()
-     << ", seed=" << seed << ")";
-  return os.str();
 }
 
 // ---------------------------------------------------------------------------------------

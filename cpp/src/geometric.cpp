@@ -1,7 +1,6 @@
 // The geometric tracking controller on SE(3) of Lee, Leok and McClamroch (2010), z up, with
 // the stroke-averaged drag (5)-(6) fed forward; see baselines.hpp.
 #include <cmath>
-#include <sstream>
 
 #include "vcpflight/baselines.hpp"
 #include "vcpflight/so3.hpp"
@@ -61,14 +60,6 @@ void GeometricGains::validate() const {
   require_finite(heading, "gains.heading");
 }
 
-std::string GeometricGains::repr() const {
-  std::ostringstream os;
-  os << "GeometricGains(k_x=" << format_double(k_x) << ", k_v=" << format_double(k_v) << ", k_R=" << format_double(k_R)
-     << ", k_Omega=" << format_double(k_Omega) << ", com_offset=" << format_double(com_offset)
-     << ", heading=" << format_double(heading) << ", drag_feedforward=" << (drag_feedforward ? "True" : "False") << ")";
-  return os.str();
-}
-
 GeometricController::GeometricController(const VehicleParams& model, const GeometricGains& gains)
     : p_(model), g_(gains) {
   p_.validate();
@@ -118,10 +109,6 @@ Input GeometricController::input(const State& x, const Reference& ref) const {
   x.validate("x");
   ref.validate("ref");
   return control(0.0, x, ref).u;
-}
-
-std::string GeometricController::repr() const {
-  return "GeometricController(model=" + p_.repr() + ", gains=" + g_.repr() + ")";
 }
 
 }  // namespace vcpflight

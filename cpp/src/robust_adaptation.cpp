@@ -1,7 +1,5 @@
 #include "vcpflight/robust_adaptation.hpp"
 
-#include <sstream>
-
 #include "vcpflight/validation.hpp"
 
 namespace vcpflight {
@@ -11,15 +9,6 @@ void RobustAdaptation::validate() const {
   require_nonnegative(sigma, "adaptation.sigma");
   require_nonnegative(sigma_e, "adaptation.sigma_e");
   require_positive(b_0, "adaptation.b_0");
-}
-
-std::string RobustAdaptation::repr() const {
-  const char* names[] = {"none", "dead_zone", "sigma", "e_mod"};
-  std::ostringstream os;
-  os << "RobustAdaptation(kind=" << names[static_cast<int>(kind)] << ", dead_zone=" << format_double(dead_zone)
-     << ", sigma=" << format_double(sigma) << ", sigma_e=" << format_double(sigma_e) << ", b_0=" << format_double(b_0)
-     << ")";
-  return os.str();
 }
 
 double RobustAdaptation::b_hat_dot(const VcpController& controller, double b_hat, double f4, const Vec6& xi) const {

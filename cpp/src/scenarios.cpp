@@ -107,11 +107,4 @@ Simulator Scenario::simulator() const {
 
 SimulationResult Scenario::run() const { return simulator().run(x0, b_hat0); }
 
-std::string Scenario::repr() const {
-  return "Scenario(name='" + name + "', kind='" + (kind == ControllerKind::Pfl ? "pfl" : "adaptive") +
-         "', alpha=" + format_double(gains.alpha) + ", k_c=" + format_double(gains.k_c) +
-         ", g=" + format_double(plant.g) + ", t_final=" + format_double(options.t_final) +
-         ", reference=" + reference.repr() + ")";
-}
-
 }  // namespace vcpflight

@@ -1,7 +1,6 @@
 #include "vcpflight/sensors.hpp"
 
 #include <cmath>
-#include <sstream>
 
 #include "vcpflight/batch.hpp"
 #include "vcpflight/random.hpp"
@@ -17,20 +16,6 @@ void MocapParams::validate() const {
   require_nonnegative(position_std, "mocap.position_std");
   require_nonnegative(attitude_std, "mocap.attitude_std");
   require_nonnegative(latency, "mocap.latency");
-}
-
-std::string MocapParams::repr() const {
-  std::ostringstream os;
-  os << "MocapParams(rate=" << format_double(rate) << ", position_std=" << format_double(position_std)
-     << ", attitude_std=" << format_double(attitude_std) << ", latency=" << format_double(latency) << ")";
-  return os.str();
-}
-
-std::string MocapMeasurement::repr() const {
-  std::ostringstream os;
-  os << "MocapMeasurement(index=" << index << ", t_sample=" << format_double(t_sample)
-     << ", t_available=" << format_double(t_available) << ", r=" << format_matrix(r.transpose()) << ")";
-  return os.str();
 }
 
 MotionCapture::MotionCapture(const MocapParams& params, std::uint64_t seed) : p_(params), seed_(seed) { p_.validate(); }
@@ -60,10 +45,6 @@ MocapMeasurement MotionCapture::measure(long k, const State& truth) const {
   return m;
 }
 
-std::string MotionCapture::repr() const {
-  return "MotionCapture(" + p_.repr() + ", seed=" + std::to_string(seed_) + ")";
-}
-
 void GyroParams::validate() const {
   require_positive(rate, "gyro.rate");
   require_nonnegative(noise_density, "gyro.noise_density");
@@ -73,13 +54,6 @@ void GyroParams::validate() const {
 
 double GyroParams::sample_std() const { return noise_density * std::sqrt(rate); }
 double GyroParams::bias_step_std() const { return bias_walk / std::sqrt(rate); }
-
-std::string GyroParams::repr() const {
-  std::ostringstream os;
-  os << "GyroParams(rate=" << format_double(rate) << ", noise_density=" << format_double(noise_density)
-     << ", bias_walk=" << format_double(bias_walk) << ", bias0=" << format_matrix(bias0.transpose()) << ")";
-  return os.str();
-}
 
 Gyro::Gyro(const GyroParams& params, std::uint64_t seed)
     : p_(params), seed_(seed), noise_(sample_seed(seed, 0)), bias_(params.bias0) {
@@ -91,11 +65,6 @@ Vec3 Gyro::measure(const Vec3& omega_true) {
   bias_ += p_.bias_step_std() * noise_.next3();
   ++k_;
   return out;
-}
-
-std::string Gyro::repr() const {
-  return "Gyro(" + p_.repr() + ", seed=" + std::to_string(seed_) + ", index=" + std::to_string(k_) +
-         ", bias=" + format_matrix(bias_.transpose()) + ")";
 }
 
 }  // namespace vcpflight

@@ -39,11 +39,13 @@ void validate_flight_conditions(const SimulationOptions& o) {
         "options.wind.turbulence.sigma > 0 needs options.mode = sampled (the turbulence is sampled at "
         "the controller rate), got sigma = " +
         format_matrix(o.wind.turbulence.sigma.transpose()) + " with mode = continuous");
-  if (o.adaptation.kind != AdaptationModification::None)
+  if (o.adaptation.kind != AdaptationModification::None) {
+    const char* const kinds[] = {"none", "dead_zone", "sigma", "e_mod"};  // AdaptationModification's order
     throw_invalid(
         "options.adaptation.kind other than none needs options.mode = sampled (continuous mode's "
-        "projection events of (31) assume the rate Gamma f4), got " +
-        o.adaptation.repr() + " with mode = continuous");
+        "projection events of (31) assume the rate Gamma f4), got options.adaptation.kind = " +
+        std::string(kinds[static_cast<int>(o.adaptation.kind)]) + " with mode = continuous");
+  }
 }
 }  // namespace
 

@@ -1,7 +1,5 @@
 #include "vcpflight/vcp_coordinates.hpp"
 
-#include <sstream>
-
 #include "vcpflight/so3.hpp"
 #include "vcpflight/validation.hpp"
 
@@ -11,11 +9,6 @@ Vec6 VcpState::eta() const {
   Vec6 e;
   e << eta1, eta2;
   return e;
-}
-
-std::string VcpState::repr() const {
-  return "VcpState(eta1=" + format_matrix(eta1) + ", eta2=" + format_matrix(eta2) + ", R=" + format_matrix(R) +
-         ", omega=" + format_matrix(omega) + ")";
 }
 
 VcpTransform::VcpTransform(const VehicleParams& params, double alpha) : p_(params), alpha_(alpha) {
@@ -109,13 +102,6 @@ Vec6 VcpTransform::eta_dot(const State& x, const Input& u, double b_w) const {
   Vec6 d;
   d << eta2(x), lf2_eta1(x, b_w) + A(x.R) * u;
   return d;
-}
-
-std::string VcpTransform::repr() const {
-  std::ostringstream os;
-  os << "VcpTransform(alpha=" << format_double(alpha_) << ", gamma=" << format_double(gamma_)
-     << ", params=" << p_.repr() << ")";
-  return os.str();
 }
 
 }  // namespace vcpflight

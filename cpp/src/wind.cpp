@@ -1,7 +1,6 @@
 #include "vcpflight/wind.hpp"
 
 #include <cmath>
-#include <sstream>
 
 #include "vcpflight/validation.hpp"
 
@@ -21,28 +20,12 @@ void Gust::validate() const {
   require_positive(duration, "gust.duration");
 }
 
-std::string Gust::repr() const {
-  const char* names[] = {"none", "step", "one_minus_cos"};
-  std::ostringstream os;
-  os << "Gust(shape=" << names[static_cast<int>(shape)] << ", amplitude=" << format_matrix(amplitude.transpose())
-     << ", t_start=" << format_double(t_start) << ", duration=" << format_double(duration)
-     << ", hold=" << (hold ? "True" : "False") << ")";
-  return os.str();
-}
-
 void TurbulenceParams::validate() const {
   require_finite(sigma, "turbulence.sigma");
   if ((sigma.array() < 0.0).any())
     throw_invalid("turbulence.sigma must be >= 0 on every axis, got " + format_matrix(sigma.transpose()));
   require_positive(length_scale, "turbulence.length_scale");
   require_positive(airspeed, "turbulence.airspeed");
-}
-
-std::string TurbulenceParams::repr() const {
-  std::ostringstream os;
-  os << "TurbulenceParams(sigma=" << format_matrix(sigma.transpose())
-     << ", length_scale=" << format_double(length_scale) << ", airspeed=" << format_double(airspeed) << ")";
-  return os.str();
 }
 
 Turbulence::Turbulence(const TurbulenceParams& params, double dt, std::uint64_t seed)
@@ -70,17 +53,9 @@ Eigen::Matrix<double, Eigen::Dynamic, 3> Turbulence::series(long n) {
   return out;
 }
 
-std::string Turbulence::repr() const {
-  return "Turbulence(" + p_.repr() + ", dt=" + format_double(dt_) + ", value=" + format_matrix(w_.transpose()) + ")";
-}
-
 void WindField::validate() const {
   require_finite(mean, "wind.mean");
   gust.validate();
-}
-
-std::string WindField::repr() const {
-  return "WindField(mean=" + format_matrix(mean.transpose()) + ", gust=" + gust.repr() + ")";
 }
 
 Vec3 air_relative_cop_velocity(const VehicleParams& params, const State& x, const Vec3& v_wind) {

@@ -50,7 +50,12 @@ void bind_sensors(py::module_& m) {
       .def_readonly("t_available", &MocapMeasurement::t_available)
       .def_readonly("r", &MocapMeasurement::r)
       .def_readonly("R", &MocapMeasurement::R)
-      .def("__repr__", &MocapMeasurement::repr);
+      .def("__repr__", [](const MocapMeasurement& f) {
+        return composed_repr("MocapMeasurement", {{"index", py::cast(f.index)},
+                                                  {"t_sample", py::cast(f.t_sample)},
+                                                  {"t_available", py::cast(f.t_available)},
+                                                  {"r", as_list(f.r)}});
+      });
   py::class_<MotionCapture>(m, "MotionCapture",
                             "Motion capture frames k = 0, 1, ... sampled at k / rate and delivered latency later;\n"
                             "the noise of frame k depends on (seed, k) only.")
@@ -61,7 +66,9 @@ void bind_sensors(py::module_& m) {
       .def("latest_index", &MotionCapture::latest_index, py::arg("t"),
            "The newest frame delivered by time t [s] (-1 if none).")
       .def("measure", &MotionCapture::measure, py::arg("k"), py::arg("truth"), "Frame k of the true State at t_k.")
-      .def("__repr__", &MotionCapture::repr);
+      .def("__repr__", [](const MotionCapture& c) {
+        return composed_repr("MotionCapture", {{"params", py::cast(c.params())}, {"seed", py::cast(c.seed())}});
+      });
   py::class_<GyroParams> gyro(
       m, "GyroParams",
       "Rate gyro: rate [Hz], noise_density [rad/s/sqrt(Hz)], bias_walk [rad/s^2/sqrt(Hz)], bias0 [rad/s].");
@@ -70,12 +77,19 @@ void bind_sensors(py::module_& m) {
       .def_property_readonly("bias_step_std", &GyroParams::bias_step_std);
   py::class_<Gyro>(m, "Gyro", "A rate gyro with white noise and a random-walk bias; samples come in order.")
       .def(py::init<const GyroParams&, std::uint64_t>(), py::arg("params"), py::arg("seed"))
+      .def_property_readonly("params", &Gyro::params, "the GyroParams")
+      .def_property_readonly("seed", &Gyro::seed, "the seed of the noise and bias stream")
       .def_property_readonly("bias", &Gyro::bias)
       .def_property_readonly("index", &Gyro::index)
       .def(
           "measure", [](Gyro& g, ArrayLike omega) { return Vec3(g.measure(to_vec3(omega, "omega"))); },
           py::arg("omega"), "The next sample [rad/s] of the true body angular velocity omega [rad/s].")
-      .def("__repr__", &Gyro::repr);
+      .def("__repr__", [](const Gyro& g) {
+        return composed_repr("Gyro", {{"params", py::cast(g.params())},
+                                      {"seed", py::cast(g.seed())},
+                                      {"index", py::cast(g.index())},
+                                      {"bias", as_list(g.bias())}});
+      });
 }
 
 void bind_estimator(py::module_& m) {
@@ -101,7 +115,9 @@ void bind_estimator(py::module_& m) {
             return f.nees(to_mat3(R, "R_true"), to_vec3(b, "b_true"));
           },
           py::arg("R_true"), py::arg("b_true"))
-      .def("__repr__", &AttitudeFilter::repr);
+      .def("__repr__", [](const AttitudeFilter& f) {
+        return composed_repr("AttitudeFilter", {{"R", as_list(f.R())}, {"bias", as_list(f.bias())}});
+      });
   py::class_<PositionFilterParams> position(m, "PositionFilterParams",
                                             "Position KF: accel_psd [m^2/s^3], position_std [m], priors [m, m/s].");
   def_fields(position);
@@ -124,7 +140,9 @@ void bind_estimator(py::module_& m) {
             return f.nees(to_vec3(r, "r_true"), to_vec3(v, "v_true"));
           },
           py::arg("r_true"), py::arg("v_true"))
-      .def("__repr__", &PositionFilter::repr);
+      .def("__repr__", [](const PositionFilter& f) {
+        return composed_repr("PositionFilter", {{"r", as_list(f.r())}, {"v", as_list(f.v())}});
+      });
 }
 
 void bind_wind(py::module_& m) {
@@ -153,7 +171,10 @@ void bind_wind(py::module_& m) {
             return out;
           },
           py::arg("n"), "n samples (the current one first) as an (n, 3) array [m/s].")
-      .def("__repr__", &Turbulence::repr);
+      .def("__repr__", [](const Turbulence& w) {
+        return composed_repr(
+            "Turbulence", {{"params", py::cast(w.params())}, {"dt", py::cast(w.dt())}, {"value", as_list(w.value())}});
+      });
   py::class_<WindField> field(m, "WindField", "Mean wind [m/s] plus a Gust.");
   def_fields(field).def("at", &WindField::at, py::arg("t"), "mean + gust(t) [m/s].");
   m.def(

@@ -153,7 +153,12 @@ void bind_controller(py::module_& m) {
             return c.xi(x, ref_or_zero(ref));
           },
           py::arg("x"), py::arg("ref") = nullptr, "xi = (eta1 - phi, eta2 - phi_dot).")
-      .def("__repr__", &VcpController::repr);
+      .def("__repr__", [](const VcpController& c) {
+        return composed_repr("VcpController", {{"k_p", py::cast(c.k_p())},
+                                               {"k_p_bound", py::cast(c.k_p_bound())},
+                                               {"params", py::cast(c.params())},
+                                               {"gains", py::cast(c.gains())}});
+      });
 }
 
 void bind_analysis(py::module_& a) {

@@ -144,7 +144,11 @@ void bind_dynamics(py::module_& m) {
       .def(
           "validate", [](const State& x) { x.validate("state"); }, "Raise ValueError unless finite with R in SO(3).")
       .def("copy", [](const State& x) { return State(x); })
-      .def("__repr__", &State::repr)
+      .def("__repr__",
+           [](const State& x) {
+             return composed_repr(
+                 "State", {{"r", as_list(x.r)}, {"R", as_list(x.R)}, {"v", as_list(x.v)}, {"omega", as_list(x.omega)}});
+           })
       .def(py::pickle([](const State& x) { return py::make_tuple(x.r, x.R, x.v, x.omega); },
                       [](const py::tuple& t) {
                         State x;
@@ -204,7 +208,11 @@ void bind_vcp(py::module_& m) {
       .def_readonly("R", &VcpState::R)
       .def_readonly("omega", &VcpState::omega)
       .def_property_readonly("eta", &VcpState::eta, "(eta1, eta2)")
-      .def("__repr__", &VcpState::repr);
+      .def("__repr__", [](const VcpState& z) {
+        return composed_repr(
+            "VcpState",
+            {{"eta1", as_list(z.eta1)}, {"eta2", as_list(z.eta2)}, {"R", as_list(z.R)}, {"omega", as_list(z.omega)}});
+      });
 
   py::class_<VcpTransform>(m, "VcpTransform",
                            "Phi_alpha and the Lie-derivative terms of section 4 (Eqs. (9)-(14)) for a vehicle\n"
@@ -314,7 +322,9 @@ void bind_vcp(py::module_& m) {
             return t.omega_dot(x, uu, b);
           },
           py::arg("x"), py::arg("u"), py::arg("b_w") = py::none(), "Eq. (14): d/dt omega in VCP coordinates.")
-      .def("__repr__", &VcpTransform::repr);
+      .def("__repr__", [](const VcpTransform& t) {
+        return composed_repr("VcpTransform", {{"params", py::cast(t.params())}, {"alpha", py::cast(t.alpha())}});
+      });
 }
 
 }  // namespace

@@ -42,7 +42,7 @@ void bind_equilibria(py::module_& core) {
       .def_readonly("psi", &SetDistance::psi, "the yaw of nearest [rad] (0 when every yaw attains it)")
       .def("__repr__", [](const SetDistance& d) {
         return "SetDistance(distance=" + format_double(d.distance) + ", psi=" + format_double(d.psi) +
-               ", nearest=" + d.nearest.repr() + ")";
+               ", nearest=" + std::string(py::repr(py::cast(d.nearest))) + ")";
       });
   py::class_<Linearisation>(m, "Linearisation",
                             "z_dot = A z and the eigenvalues of A (sorted by real, then imaginary part),\n"

@@ -11,6 +11,7 @@
 #include "bind_plugins.hpp"
 #include "bindings.hpp"
 #include "convert.hpp"
+#include "fields_binding.hpp"
 #include "vcpflight/adaptive_cascade.hpp"
 #include "vcpflight/baselines.hpp"
 #include "vcpflight/constrained.hpp"
@@ -147,7 +148,15 @@ void bind_plugins(py::module_& m) {
       .def_readonly("com_offset", &GeometricGains::com_offset)
       .def_readonly("heading", &GeometricGains::heading)
       .def_readonly("drag_feedforward", &GeometricGains::drag_feedforward)
-      .def("__repr__", &GeometricGains::repr);
+      .def("__repr__", [](const GeometricGains& g) {
+        return composed_repr("GeometricGains", {{"k_x", py::cast(g.k_x)},
+                                                {"k_v", py::cast(g.k_v)},
+                                                {"k_R", py::cast(g.k_R)},
+                                                {"k_Omega", py::cast(g.k_Omega)},
+                                                {"com_offset", py::cast(g.com_offset)},
+                                                {"heading", py::cast(g.heading)},
+                                                {"drag_feedforward", py::cast(g.drag_feedforward)}});
+      });
 
   py::class_<GeometricController>(
       m, "GeometricController",
@@ -168,7 +177,9 @@ void bind_plugins(py::module_& m) {
             return c.desired_attitude(x, ref);
           },
           py::arg("x"), py::arg("ref") = Reference(), "R_d = [b_2d x b_3d, b_2d, b_3d].")
-      .def("__repr__", &GeometricController::repr);
+      .def("__repr__", [](const GeometricController& c) {
+        return composed_repr("GeometricController", {{"model", py::cast(c.params())}, {"gains", py::cast(c.gains())}});
+      });
 
   const CascadeGains cd = CascadeGains::robobee();
   py::class_<CascadeGains>(m, "CascadeGains",
@@ -206,7 +217,18 @@ void bind_plugins(py::module_& m) {
       .def_readonly("k_yaw_rate", &CascadeGains::k_yaw_rate)
       .def_readonly("com_offset", &CascadeGains::com_offset)
       .def_readonly("drag_feedforward", &CascadeGains::drag_feedforward)
-      .def("__repr__", &CascadeGains::repr);
+      .def("__repr__", [](const CascadeGains& g) {
+        return composed_repr("CascadeGains", {{"k_z", py::cast(g.k_z)},
+                                              {"k_vz", py::cast(g.k_vz)},
+                                              {"k_xy", py::cast(g.k_xy)},
+                                              {"k_vxy", py::cast(g.k_vxy)},
+                                              {"max_tilt", py::cast(g.max_tilt)},
+                                              {"k_att", py::cast(g.k_att)},
+                                              {"k_att_rate", py::cast(g.k_att_rate)},
+                                              {"k_yaw_rate", py::cast(g.k_yaw_rate)},
+                                              {"com_offset", py::cast(g.com_offset)},
+                                              {"drag_feedforward", py::cast(g.drag_feedforward)}});
+      });
 
   py::class_<CascadeController>(m, "CascadeController",
                                 "The RoboBee cascade of Ma et al. (2013): altitude, lateral position (a desired body\n"
@@ -225,7 +247,9 @@ void bind_plugins(py::module_& m) {
             return c.desired_axis(x, ref);
           },
           py::arg("x"), py::arg("ref") = Reference(), "The desired body z axis b_3d (unit).")
-      .def("__repr__", &CascadeController::repr);
+      .def("__repr__", [](const CascadeController& c) {
+        return composed_repr("CascadeController", {{"model", py::cast(c.params())}, {"gains", py::cast(c.gains())}});
+      });
 
   const AdaptiveCascadeGains ad = AdaptiveCascadeGains::robobee();
   py::class_<AdaptiveCascadeGains>(
@@ -252,7 +276,13 @@ void bind_plugins(py::module_& m) {
       .def_readonly("c_att", &AdaptiveCascadeGains::c_att)
       .def_readonly("gamma_z", &AdaptiveCascadeGains::gamma_z)
       .def_readonly("c_z", &AdaptiveCascadeGains::c_z)
-      .def("__repr__", &AdaptiveCascadeGains::repr);
+      .def("__repr__", [](const AdaptiveCascadeGains& g) {
+        return composed_repr("AdaptiveCascadeGains", {{"cascade", py::cast(g.cascade)},
+                                                      {"gamma_att", py::cast(g.gamma_att)},
+                                                      {"c_att", py::cast(g.c_att)},
+                                                      {"gamma_z", py::cast(g.gamma_z)},
+                                                      {"c_z", py::cast(g.c_z)}});
+      });
 
   py::class_<AdaptiveCascadeController>(
       m, "AdaptiveCascadeController",
@@ -282,7 +312,11 @@ void bind_plugins(py::module_& m) {
             return Vec3(c.estimate_rate(x, ref, z.is_none() ? Vec3::Zero() : to_vec3(z, "z")));
           },
           py::arg("x"), py::arg("ref") = Reference(), py::arg("z") = py::none(), "dz/dt of the adaptation laws.")
-      .def("__repr__", &AdaptiveCascadeController::repr);
+      .def("__repr__", [](const AdaptiveCascadeController& c) {
+        return composed_repr(
+            "AdaptiveCascadeController",
+            {{"model", py::cast(c.params())}, {"gains", py::cast(c.gains())}, {"z0", as_list(c.initial_estimates())}});
+      });
 }
 
 }  // namespace vcpflight::bindings

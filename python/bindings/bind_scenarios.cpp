@@ -53,7 +53,13 @@ void bind_scenarios(py::module_& m) {
       .def("simulator", &Scenario::simulator, "The Simulator of this scenario.")
       .def("run", &Scenario::run, py::call_guard<py::gil_scoped_release>(),
            "Runs the scenario from x0 with b_hat0 and returns the SimulationResult.")
-      .def("__repr__", &Scenario::repr);
+      .def("__repr__", [](const Scenario& s) {
+        // numbers as the library's messages print them (3, not 3.0), the reference by its repr
+        return "Scenario(name=" + std::string(py::repr(py::str(s.name))) + ", kind='" + enum_name(s.kind) +
+               "', alpha=" + format_double(s.gains.alpha) + ", k_c=" + format_double(s.gains.k_c) +
+               ", g=" + format_double(s.plant.g) + ", t_final=" + format_double(s.options.t_final) +
+               ", reference=" + std::string(py::repr(py::cast(s.reference))) + ")";
+      });
 }
 
 }  // namespace vcpflight::bindings

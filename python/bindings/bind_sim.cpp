@@ -468,7 +468,8 @@ void bind_simulation(py::module_& m) {
            "Runs the scenario from x0 with b_hat0 and returns the SimulationResult.")
       .def("__repr__", [](const PaperScenario& s) {
         return "PaperScenario(k_c=" + format_double(s.gains.k_c) + ", b_hat0=" + format_double(s.b_hat0) +
-               ", t_final=" + format_double(s.options.t_final) + ", reference=" + s.reference.repr() + ")";
+               ", t_final=" + format_double(s.options.t_final) +
+               ", reference=" + std::string(py::repr(py::cast(s.reference))) + ")";
       });
 }
 

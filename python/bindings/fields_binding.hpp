@@ -38,6 +38,12 @@ namespace vcpflight::bindings {
 /// Python's repr of a float ("3.0", "0.0001", "inf").
 inline std::string py_float_repr(double v) { return std::string(py::repr(py::float_(v))); }
 
+/// A fixed-size Eigen value as the (nested) Python list its repr shows: [1.0, 2.0, 3.0].
+template <int R, int C>
+py::object as_list(const Eigen::Matrix<double, R, C>& v) {
+  return py::cast(v).attr("tolist")();
+}
+
 template <class T, class = void>
 struct FieldConverter;
 
@@ -98,7 +104,7 @@ struct FieldConverter<Eigen::Matrix<double, R, C>> {
   }
   static Out out(const T& v) { return v; }
   static py::object default_value(const T&) { return py::none(); }
-  static std::string repr(const T& v) { return std::string(py::repr(py::cast(v).attr("tolist")())); }
+  static std::string repr(const T& v) { return std::string(py::repr(as_list(v))); }
 };
 
 /// A 1-D array of any length (to_vector's messages); None means the default (empty).
@@ -244,8 +250,7 @@ std::string fields_repr(const S& s) {
 /// The repr of a type without a field list (a controller, a result), in the same style:
 /// "Name(a=<Python repr of a>, b=...)", each part converted to Python by pybind11 and printed by
 /// Python's repr. For the bindings' __repr__ of types whose C++ side holds no Python syntax.
-inline std::string composed_repr(const char* name,
-                                 std::initializer_list<std::pair<const char*, py::object>> parts) {
+inline std::string composed_repr(const char* name, std::initializer_list<std::pair<const char*, py::object>> parts) {
   std::string out = std::string(name) + "(";
   bool first = true;
   for (const auto& [key, value] : parts) {

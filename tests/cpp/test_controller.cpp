@@ -246,7 +246,6 @@ TEST(Controller, KpNotGivenSelectsTheBoundAndAGivenKpMustBePositive) {
   g.k_p_factor = 2.0;
   const VcpController c(kParams, g);
   EXPECT_DOUBLE_EQ(c.k_p(), 2.0 * c.k_p_bound());
-  EXPECT_NE(g.repr().find("k_p=None"), std::string::npos) << g.repr();
   // a given value is used as it is; 0 (formerly "select from the bound"), negative, NaN and inf are refused
   g.k_p = 3.0 * c.k_p_bound();
   EXPECT_EQ(VcpController(kParams, g).k_p(), 3.0 * c.k_p_bound());

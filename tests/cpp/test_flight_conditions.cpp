@@ -213,6 +213,8 @@ TEST(FlightConditions, ValidationNamesTheOptionTheValueAndTheRule) {
   o = SimulationOptions();
   o.adaptation.kind = AdaptationModification::DeadZone;
   EXPECT_NE(message(o).find("options.adaptation.kind other than none needs options.mode = sampled"), std::string::npos);
+  EXPECT_NE(message(o).find("got options.adaptation.kind = dead_zone with mode = continuous"), std::string::npos)
+      << message(o);
   o.adaptation.dead_zone = -1.0;
   EXPECT_NE(message(o).find("options.adaptation.dead_zone"), std::string::npos) << message(o);
   // a gust in continuous mode is fine (deterministic)

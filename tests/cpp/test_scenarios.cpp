@@ -12,8 +12,8 @@ TEST(Scenarios, PaperIsPaperScenarioUnchanged) {
   const Scenario s = Scenario::paper(3.0);
   EXPECT_EQ(s.name, "paper");
   EXPECT_EQ(s.kind, ControllerKind::Adaptive);
-  EXPECT_EQ(s.gains.repr(), p.gains.repr());
-  EXPECT_EQ(s.plant.repr(), p.plant.repr());
+  EXPECT_TRUE(s.gains == p.gains);
+  EXPECT_TRUE(s.plant == p.plant);
   EXPECT_EQ(s.reference.repr(), p.reference.repr());
   EXPECT_EQ(s.b_hat0, p.b_hat0);
   EXPECT_EQ(s.options.t_final, 10.0);

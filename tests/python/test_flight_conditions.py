@@ -53,7 +53,10 @@ def test_sensing_and_turbulence_in_continuous_mode_are_refused_with_the_option_n
         vf.SimulationOptions(sensing=vf.SensingOptions(enabled=True))
     with pytest.raises(ValueError, match="options.wind.turbulence.sigma > 0 needs options.mode = sampled"):
         vf.SimulationOptions(wind=vf.WindOptions(turbulence=vf.TurbulenceParams(sigma=[0.1, 0, 0])))
-    with pytest.raises(ValueError, match="options.adaptation.kind other than none needs"):
+    with pytest.raises(
+        ValueError,
+        match="options.adaptation.kind other than none needs .* got options.adaptation.kind = sigma with mode = continuous",
+    ):
         vf.SimulationOptions(adaptation=vf.RobustAdaptation(kind="sigma"))
 
 

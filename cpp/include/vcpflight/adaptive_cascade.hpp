@@ -55,7 +55,6 @@ struct AdaptiveCascadeGains {
   /// Throws InvalidArgument naming the gain, the value and the rule (the Routh conditions
   /// need the model: AdaptiveCascadeController's constructor checks them).
   void validate() const;
-  std::string repr() const;
 };
 
 /// The adaptive cascade (see the file comment). Internal state z = (d_1_hat, d_2_hat [N m],
@@ -81,7 +80,6 @@ class AdaptiveCascadeController {
   Input input(const State& x, const Reference& ref, const Z& z) const;
   /// dz/dt after validating x, ref and z.
   Z estimate_rate(const State& x, const Reference& ref, const Z& z) const;
-  std::string repr() const;
 
  private:
   CascadeController base_;

@@ -72,7 +72,6 @@ struct GeometricGains {
   static GeometricGains robobee(const VehicleParams& p = VehicleParams::robobee());
   /// Throws InvalidArgument naming the gain, the value and the rule.
   void validate() const;
-  std::string repr() const;
 };
 
 /// The geometric tracking controller on SE(3) (Lee, Leok, McClamroch 2010), z up:
@@ -97,7 +96,6 @@ class GeometricController {
   ControlOutput control(double t, const State& x, const Reference& ref, double z = 0.0) const;
   /// u after validating x and ref.
   Input input(const State& x, const Reference& ref = Reference()) const;
-  std::string repr() const;
 
  private:
   Vec3 desired_force(const State& x, const Reference& ref) const;  // F_d / m [m/s^2]
@@ -125,7 +123,6 @@ struct CascadeGains {
   /// The default gains with k_att, k_att_rate from GeometricGains::robobee(p).
   static CascadeGains robobee(const VehicleParams& p = VehicleParams::robobee());
   void validate() const;
-  std::string repr() const;
 };
 
 /// The cascade of Ma et al. (2013), in SI, as this project reads it:
@@ -151,7 +148,6 @@ class CascadeController {
   Vec3 desired_axis(const State& x, const Reference& ref) const;
   ControlOutput control(double t, const State& x, const Reference& ref, double z = 0.0) const;
   Input input(const State& x, const Reference& ref = Reference()) const;
-  std::string repr() const;
 
  private:
   VehicleParams p_;

@@ -48,6 +48,8 @@ struct Gains {
   static Gains paper(double k_c = 0.0);
   /// Throws InvalidArgument naming the gain, the value and the rule.
   void validate() const;
+  /// Python syntax, for VcpController::repr only (Python's __repr__ is the bindings'); goes
+  /// with it.
   std::string repr() const;
 
   /// The field list (fields.hpp): equality here, the keyword constructor, attributes, replace,
@@ -133,6 +135,8 @@ class VcpController {
   /// tracking without argument checks (the simulator's inner loop).
   AdaptiveOutput tracking_unchecked(const State& x, double b_hat, const Reference& ref) const;
 
+  /// Python syntax, for ClfQpController::repr only (Python's __repr__ is the bindings'); goes
+  /// when that moves to the bindings.
   std::string repr() const;
 
  private:

@@ -19,7 +19,6 @@ struct State {
   /// Throws InvalidArgument unless every entry is finite and R is a rotation within
   /// kRotationTolerance. `name` prefixes the field names in the message ("x.R ...").
   void validate(const char* name = "x") const;
-  std::string repr() const;
 };
 
 /// Time derivative of a State under Eqs. (1)-(4).

@@ -36,7 +36,6 @@ struct AttitudeFilterParams {
   /// The filter's parameters matching these sensors.
   static AttitudeFilterParams matching(const GyroParams& gyro, const MocapParams& mocap);
   void validate() const;
-  std::string repr() const;
 
   /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
   /// in the bindings.
@@ -69,7 +68,6 @@ class AttitudeFilter {
   /// Normalised estimation error squared e^T P^-1 e of the error (log(R_hat^T R_true), b_true - b_hat).
   double nees(const Mat3& R_true, const Vec3& b_true) const;
   const AttitudeFilterParams& params() const { return p_; }
-  std::string repr() const;
 
  private:
   AttitudeFilterParams p_;
@@ -85,7 +83,6 @@ struct PositionFilterParams {
   double initial_position_std = 1e-2;  ///< prior standard deviation [m], > 0
   double initial_velocity_std = 0.1;   ///< prior standard deviation [m/s], > 0
   void validate() const;
-  std::string repr() const;
 
   /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
   /// in the bindings.
@@ -115,7 +112,6 @@ class PositionFilter {
   /// NEES of the 6-dimensional error (r_true - r_hat, v_true - v_hat).
   double nees(const Vec3& r_true, const Vec3& v_true) const;
   const PositionFilterParams& params() const { return p_; }
-  std::string repr() const;
 
  private:
   PositionFilterParams p_;

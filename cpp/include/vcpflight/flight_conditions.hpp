@@ -39,7 +39,6 @@ struct WindOptions {
   /// The times in (t0, t1) where mean + gust(t) has a kink or a jump (a step's onset, the
   /// start, peak (held) and end of a 1 - cos gust), ascending.
   std::vector<double> breakpoints(double t0, double t1) const;
-  std::string repr() const;
 
   /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
   /// in the bindings.
@@ -66,7 +65,6 @@ struct SensingOptions {
   std::uint64_t seed = 0;  ///< sensor noise seed
   /// Throws InvalidArgument naming options.sensing.<field>.
   void validate() const;
-  std::string repr() const;
 
   /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
   /// in the bindings.

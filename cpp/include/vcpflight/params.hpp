@@ -41,6 +41,8 @@ struct VehicleParams {
   Mat3 inertia() const;
   /// r_w = l e3, the wing centre of pressure in the body frame [m].
   Vec3 r_w() const;
+  /// Python syntax, for the repr() of FlappingParams and VcpController only (Python's __repr__ is
+  /// the bindings'); goes when those move to the bindings.
   std::string repr() const;
 
   /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr

@@ -38,7 +38,6 @@ struct RobustAdaptation {
   double sigma_e = 100.0;   ///< sigma_e [1/(m s)], >= 0 (e-modification: leakage per metre of error)
   double b_0 = 2.0e-4;      ///< b_0 [N s/m], > 0: the drag value the leakage pulls towards
   void validate() const;
-  std::string repr() const;
   /// The modified rate of b_hat [N s/m / s] for the controller's Gamma and I_b, from f4 of (31)
   /// at the current state and the VCP error xi. Allocation-free.
   double b_hat_dot(const VcpController& controller, double b_hat, double f4, const Vec6& xi) const;

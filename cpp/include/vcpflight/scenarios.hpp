@@ -81,7 +81,6 @@ struct Scenario {
   void validate() const;
   Simulator simulator() const;
   SimulationResult run() const;
-  std::string repr() const;
 };
 
 }  // namespace vcpflight

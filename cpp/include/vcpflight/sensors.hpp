@@ -51,7 +51,6 @@ struct MocapParams {
   double attitude_std = 3.5e-3;  ///< standard deviation of each component of the attitude error vector [rad], >= 0
   double latency = 4e-3;         ///< time from sampling to delivery [s], >= 0
   void validate() const;
-  std::string repr() const;
 
   /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
   /// in the bindings.
@@ -71,7 +70,6 @@ struct MocapMeasurement {
   double t_available = 0.0;   ///< t_sample + latency: when the controller gets it [s]
   Vec3 r = Vec3::Zero();      ///< measured position [m]: r + n_r, n_r ~ N(0, position_std^2 I)
   Mat3 R = Mat3::Identity();  ///< measured attitude: R exp(hat(n_R)), n_R ~ N(0, attitude_std^2 I) (body frame)
-  std::string repr() const;
 };
 
 /// Motion capture: frame k samples the true state at t_k = k / rate and is delivered at
@@ -88,7 +86,6 @@ class MotionCapture {
   long latest_index(double t) const;
   /// Frame k of the true state at t_k (k >= 0).
   MocapMeasurement measure(long k, const State& truth) const;
-  std::string repr() const;
 
  private:
   MocapParams p_;
@@ -104,7 +101,6 @@ struct GyroParams {
       1e-4;  ///< bias random walk density [rad/s^2/sqrt(Hz)], >= 0: per-sample bias step std bias_walk / sqrt(rate)
   Vec3 bias0 = Vec3::Zero();  ///< bias at sample 0 [rad/s]
   void validate() const;
-  std::string repr() const;
   /// Per-sample standard deviation of the white noise [rad/s].
   double sample_std() const;
   /// Per-sample standard deviation of a bias step [rad/s].
@@ -128,6 +124,7 @@ class Gyro {
  public:
   Gyro(const GyroParams& params, std::uint64_t seed);
   const GyroParams& params() const { return p_; }
+  std::uint64_t seed() const { return seed_; }
   /// The bias of the next sample [rad/s].
   const Vec3& bias() const { return bias_; }
   /// Index of the next sample.
@@ -135,7 +132,6 @@ class Gyro {
   /// The next sample, of the true body angular velocity at t_k = index() / rate; then the bias
   /// takes its random-walk step. Allocation-free.
   Vec3 measure(const Vec3& omega_true);
-  std::string repr() const;
 
  private:
   GyroParams p_;

@@ -19,7 +19,6 @@ struct VcpState {
   Vec3 omega = Vec3::Zero();  ///< body angular velocity [rad/s] (unchanged)
   /// eta = (eta1, eta2) in R^6.
   Vec6 eta() const;
-  std::string repr() const;
 };
 
 /// The terms of Phi_alpha and of the drag that the controllers (15), (30)-(31) and (33) need at
@@ -98,8 +97,6 @@ class VcpTransform {
   /// I^-1 as a vector (1/I_xx, 1/I_yy, 1/I_zz).
   const Vec3& inertia_inv() const { return Iinv_; }
   const Vec3& r_w() const { return rw_; }
-
-  std::string repr() const;
 
  private:
   // omega x r_w = l (omega_2, -omega_1, 0).

@@ -47,7 +47,6 @@ struct Gust {
   /// The gust velocity at t [m/s].
   Vec3 at(double t) const;
   void validate() const;
-  std::string repr() const;
 
   /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
   /// in the bindings.
@@ -69,7 +68,6 @@ struct TurbulenceParams {
   /// tau = L / V [s].
   double correlation_time() const { return length_scale / airspeed; }
   void validate() const;
-  std::string repr() const;
 
   /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
   /// in the bindings.
@@ -95,7 +93,6 @@ class Turbulence {
   const Vec3& step();
   /// n samples (the current one first) as an n x 3 row-per-sample array.
   Eigen::Matrix<double, Eigen::Dynamic, 3> series(long n);
-  std::string repr() const;
 
  private:
   TurbulenceParams p_;
@@ -113,7 +110,6 @@ struct WindField {
   /// mean + gust(t) [m/s].
   Vec3 at(double t) const { return mean + gust.at(t); }
   void validate() const;
-  std::string repr() const;
 
   /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
   /// in the bindings.

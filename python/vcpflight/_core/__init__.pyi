@@ -966,6 +966,16 @@ class Gyro:
     @property
     def index(self) -> int:
         ...
+    @property
+    def params(self) -> GyroParams:
+        """
+        the GyroParams
+        """
+    @property
+    def seed(self) -> int:
+        """
+        the seed of the noise and bias stream
+        """
 class AttitudeFilterParams:
     """
     MEKF noise: gyro noise_density, bias_walk, mocap attitude_std, priors (SI).

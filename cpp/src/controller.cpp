@@ -51,16 +51,6 @@ void Gains::validate() const {
   if (k_p_grid < 2) throw_invalid("gains.k_p_grid must be >= 2, got " + std::to_string(k_p_grid));
 }
 
-std::string Gains::repr() const {
-  std::ostringstream os;
-  os << "Gains(alpha=" << format_double(alpha) << ", Q_c=" << format_matrix(Q_c) << ", R_c=" << format_matrix(R_c)
-     << ", k_c=" << format_double(k_c) << ", k_w=" << format_double(k_w) << ", Gamma=" << format_double(Gamma)
-     << ", b_lower=" << format_double(b_lower) << ", b_upper=" << format_double(b_upper)
-     << ", k_p=" << (k_p ? format_double(*k_p) : std::string("None")) << ", k_p_factor=" << format_double(k_p_factor)
-     << ", k_p_grid=" << k_p_grid << ", allow_k_p_below_bound=" << (allow_k_p_below_bound ? "True" : "False") << ")";
-  return os.str();
-}
-
 namespace {
 const Gains& validated(const Gains& g) {
   g.validate();
@@ -251,13 +241,6 @@ double VcpController::f4(const State& x, const Reference& ref) const {
   const double f = tracking_unchecked(x, gains_.b_lower, ref).f4;
   if (!std::isfinite(f)) throw_nonfinite_step(*this, x, ref, gains_.b_lower, "f4 (31)", "f4 = " + format_double(f));
   return f;
-}
-
-std::string VcpController::repr() const {
-  std::ostringstream os;
-  os << "VcpController(k_p=" << format_double(k_p_) << ", k_p_bound=" << format_double(k_p_bound_)
-     << ", params=" << params().repr() << ", gains=" << gains_.repr() << ")";
-  return os.str();
 }
 
 }  // namespace vcpflight

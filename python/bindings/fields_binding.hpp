@@ -39,6 +39,12 @@ namespace vcpflight::bindings {
 /// Python's repr of a float ("3.0", "0.0001", "inf").
 inline std::string py_float_repr(double v) { return std::string(py::repr(py::float_(v))); }
 
+/// A fixed-size Eigen value as the (nested) Python list its repr shows: [1.0, 2.0, 3.0].
+template <int R, int C>
+py::object as_list(const Eigen::Matrix<double, R, C>& v) {
+  return py::cast(v).attr("tolist")();
+}
+
 template <class T, class = void>
 struct FieldConverter;
 
@@ -99,7 +105,7 @@ struct FieldConverter<Eigen::Matrix<double, R, C>> {
   }
   static Out out(const T& v) { return v; }
   static py::object default_value(const T&) { return py::none(); }
-  static std::string repr(const T& v) { return std::string(py::repr(py::cast(v).attr("tolist")())); }
+  static std::string repr(const T& v) { return std::string(py::repr(as_list(v))); }
 };
 
 /// A 1-D array of any length (to_vector's messages); None means the default (empty).

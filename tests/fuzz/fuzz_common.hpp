@@ -18,6 +18,7 @@
 #include <exception>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <typeinfo>
@@ -563,7 +564,16 @@ inline bool all_finite(const StateDerivative& d) {
   return d.r_dot.allFinite() && d.R_dot.allFinite() && d.v_dot.allFinite() && d.omega_dot.allFinite();
 }
 
-inline std::string describe(const VehicleParams& p, const State& x) { return p.repr() + " " + x.repr(); }
+/// x as the fuzz targets report it: "r=[...] R=[[...], ...] v=[...] omega=[...]".
+inline std::string describe(const State& x) {
+  return "r=" + format_matrix(x.r) + " R=" + format_matrix(x.R) + " v=" + format_matrix(x.v) +
+         " omega=" + format_matrix(x.omega);
+}
+
+template <class T>
+inline constexpr bool is_optional_v = false;
+template <class T>
+inline constexpr bool is_optional_v<std::optional<T>> = true;
 
 /// A value with a field list (fields.hpp) of numbers and Eigen vectors as "field=value ...", for
 /// a failure's context (C++ terms; the Python repr is the bindings').
@@ -573,13 +583,23 @@ std::string describe_fields(const S& s) {
   for_each_field<S>([&](const auto& f) {
     const auto& v = f.get(s);
     std::string text;
-    if constexpr (std::is_arithmetic_v<std::decay_t<decltype(v)>>)
+    using V = std::decay_t<decltype(v)>;
+    if constexpr (std::is_arithmetic_v<V>)
       text = format_double(v);
+    else if constexpr (is_optional_v<V>)
+      text = v ? format_double(*v) : "none";
     else
       text = format_matrix(v);
     out += (out.empty() ? "" : " ") + std::string(f.name) + "=" + text;
   });
   return out;
+}
+
+inline std::string describe(const VehicleParams& p, const State& x) { return describe_fields(p) + " " + describe(x); }
+
+/// A controller by its gains: "k_p=... <params> <gains>".
+inline std::string describe(const VcpController& c) {
+  return "k_p=" + format_double(c.k_p()) + " " + describe_fields(c.params()) + " " + describe_fields(c.gains());
 }
 
 inline std::string describe(const ReferenceTrajectory& r) {

@@ -61,17 +61,17 @@ void check_steps(const VcpController& c, bool controller_sane, Bytes& in) {
   const auto finite_out = [](const AdaptiveOutput& o) {
     return o.u.allFinite() && std::isfinite(o.f4) && std::isfinite(o.b_hat_dot);
   };
-  FUZZ_CHECK(!ok_pfl || u_pfl.allFinite(), x.x.repr() + " " + describe_fields(ref.ref));
-  FUZZ_CHECK(!ok_adapt || finite_out(out_adapt), x.x.repr() + " b_hat=" + format_double(b_hat));
+  FUZZ_CHECK(!ok_pfl || u_pfl.allFinite(), describe(x.x) + " " + describe_fields(ref.ref));
+  FUZZ_CHECK(!ok_adapt || finite_out(out_adapt), describe(x.x) + " b_hat=" + format_double(b_hat));
   FUZZ_CHECK(!ok_track || finite_out(out_track),
-             x.x.repr() + " " + describe_fields(ref.ref) + " b_hat=" + format_double(b_hat));
-  FUZZ_CHECK(!ok_f4 || std::isfinite(f4), x.x.repr() + " " + describe_fields(ref.ref));
+             describe(x.x) + " " + describe_fields(ref.ref) + " b_hat=" + format_double(b_hat));
+  FUZZ_CHECK(!ok_f4 || std::isfinite(f4), describe(x.x) + " " + describe_fields(ref.ref));
   double V = 0;
   const bool ok_V = outcome(exr, "lyapunov_V", [&] { V = lyapunov_V(c, x.x, ref.ref); });
 
   if (!(sane && ok_pfl && ok_adapt && ok_track && ok_f4 && ok_V)) return;
   const std::string ctx =
-      c.repr() + " " + x.x.repr() + " " + describe_fields(ref.ref) + " b_hat=" + format_double(b_hat);
+      describe(c) + " " + describe(x.x) + " " + describe_fields(ref.ref) + " b_hat=" + format_double(b_hat);
 
   // finite, and the unchecked versions (the simulator's inner loop) agree
   FUZZ_CHECK(u_pfl.allFinite(), ctx);
@@ -137,13 +137,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const GainsCase g = read_gains(in);
   Expect e = p.expect;
   e.add(g.expect);
-  const WithContext with([&] { return p.p.repr() + " " + g.g.repr(); });
+  const WithContext with([&] { return describe_fields(p.p) + " " + describe_fields(g.g); });
   std::optional<VcpController> c;
   const bool sane = p.sane && g.sane;
   if (!outcome(
           e, "VcpController", [&] { c.emplace(p.p, g.g); }, /*allow_no_solution=*/!sane))
     return 0;
-  const std::string ctx = p.p.repr() + " " + g.g.repr();
+  const std::string ctx = describe_fields(p.p) + " " + describe_fields(g.g);
   FUZZ_CHECK(c->P().allFinite() && c->K().allFinite(), ctx);
   // whatever the magnitudes, an accepted controller has a finite, positive bound and k_p
   FUZZ_CHECK(std::isfinite(c->k_p_bound()) && c->k_p_bound() > 0.0 && std::isfinite(c->k_p()) && c->k_p() > 0.0,

@@ -9,7 +9,9 @@
 // message, SUNDIALS' flag name and the time reached. Runs are kept short (t_final <= 0.05 s,
 // at most ~1000 outputs plus samples, max_steps <= 500 per output) so that an execution takes
 // milliseconds; options outside that are only validated.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <vector>
@@ -176,33 +178,38 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!outcome(er, "Simulator::run", [&] { res = sim->run(x0.x, b_hat0); })) return 0;
 
   const WithContext context([&] {
-    return sim->plant().repr() + " " + describe(sim->reference()) + " t_final=" + format_double(opt.o.t_final) +
-           " mode=" + (opt.o.mode == ControlMode::Sampled ? "sampled" : "continuous") + " " + x0.x.repr() +
+    return describe_fields(sim->plant()) + " " + describe(sim->reference()) +
+           " t_final=" + format_double(opt.o.t_final) +
+           " mode=" + (opt.o.mode == ControlMode::Sampled ? "sampled" : "continuous") + " " + describe(x0.x) +
            " b_hat0=" + format_double(b_hat0) + " -> " + (res.success ? "success" : res.message);
   });
-  const std::size_t n = res.t.size();
+  const std::size_t n = res.size();
+  const Eigen::Index rows = res.t.size();
   const bool sane = plant.sane && ref.sane && x0.sane;
-  FUZZ_CHECK(res.x.size() == n && res.b_hat.size() == n && res.u.size() == n && res.ref.size() == n &&
-                 res.xi.size() == n && res.V.size() == n && res.quaternion_norm.size() == n,
-             "the result's fields differ in length");
+  FUZZ_CHECK(res.r.rows() == rows && res.v.rows() == rows && res.omega.rows() == rows && res.R.rows() == rows &&
+                 res.b_hat.size() == rows && res.z.rows() == rows && res.u.rows() == rows && res.phi.rows() == rows &&
+                 res.phi_dot.rows() == rows && res.phi_ddot.rows() == rows && res.xi.rows() == rows &&
+                 res.V.size() == rows && res.quaternion_norm.size() == rows,
+             "the result's arrays differ in length");
   for (std::size_t i = 0; i < n; ++i) {
-    FUZZ_CHECK(std::isfinite(res.t[i]) && res.t[i] >= 0.0 && res.t[i] <= opt.o.t_final,
+    const auto k = static_cast<Eigen::Index>(i);
+    FUZZ_CHECK(std::isfinite(res.t[k]) && res.t[k] >= 0.0 && res.t[k] <= opt.o.t_final,
                "output time " + std::to_string(i));
-    if (i > 0) FUZZ_CHECK(res.t[i] > res.t[i - 1], "output times not increasing at " + std::to_string(i));
-    const State& x = res.x[i];
+    if (i > 0) FUZZ_CHECK(res.t[k] > res.t[k - 1], "output times not increasing at " + std::to_string(i));
+    const State x = res.state(i);
     FUZZ_CHECK(x.r.allFinite() && x.v.allFinite() && x.omega.allFinite(), "non-finite state at " + std::to_string(i));
     FUZZ_CHECK(is_rotation(x.R), "R is not a rotation to 1e-12 at output " + std::to_string(i) +
-                                     " (t = " + format_double(res.t[i]) + "): " + format_matrix(x.R) +
-                                     ", |q| = " + format_double(res.quaternion_norm[i]));
+                                     " (t = " + format_double(res.t[k]) + "): " + format_matrix(x.R) +
+                                     ", |q| = " + format_double(res.quaternion_norm[k]));
+    const Input u = res.input(i);
     // the outputs computed from the state (u, xi, V) may overflow for absurd magnitudes only
     if (sane)
-      FUZZ_CHECK(std::isfinite(res.b_hat[i]) && res.u[i].allFinite() && res.xi[i].allFinite() &&
-                     std::isfinite(res.V[i]) && std::isfinite(res.quaternion_norm[i]),
+      FUZZ_CHECK(std::isfinite(res.b_hat[k]) && u.allFinite() && res.xi_at(i).allFinite() && std::isfinite(res.V[k]) &&
+                     std::isfinite(res.quaternion_norm[k]),
                  "non-finite output at " + std::to_string(i));
     if (kind == ControllerKind::Adaptive)
-      FUZZ_CHECK(res.b_hat[i] >= g.b_lower && res.b_hat[i] <= g.b_upper, "b_hat outside I_b at " + std::to_string(i));
-    if (opt.o.limits.active() && res.u[i].allFinite()) {  // NaN (from an absurd reference) passes clamping
-      const Input& u = res.u[i];
+      FUZZ_CHECK(res.b_hat[k] >= g.b_lower && res.b_hat[k] <= g.b_upper, "b_hat outside I_b at " + std::to_string(i));
+    if (opt.o.limits.active() && u.allFinite()) {  // NaN (from an absurd reference) passes clamping
       FUZZ_CHECK(u(0) >= opt.o.limits.thrust_min && u(0) <= opt.o.limits.thrust_max &&
                      std::abs(u(1)) <= opt.o.limits.torque_max && std::abs(u(2)) <= opt.o.limits.torque_max &&
                      std::abs(u(3)) <= opt.o.limits.yaw_torque_max,
@@ -211,13 +218,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   const std::vector<double> asked = opt.o.resolved_output_times();
   if (res.success) {
-    FUZZ_CHECK(res.t == asked, "a successful run did not return exactly the requested output times");
+    FUZZ_CHECK(n == asked.size() && std::equal(asked.begin(), asked.end(), res.t.data()),
+               "a successful run did not return exactly the requested output times");
     FUZZ_CHECK(res.message.empty() && res.flag == 0, "success with a message or a flag");
   } else {
     FUZZ_CHECK(!res.message.empty() && !res.flag_name.empty() && res.flag != 0, "a failure without message or flag");
     // every output before the failure is one that was asked for, and the time reached is the last
     for (std::size_t i = 0; i + 1 < n; ++i)
-      FUZZ_CHECK(res.t[i] == asked[i], "output " + std::to_string(i) + " before the failure");
+      FUZZ_CHECK(res.t[static_cast<Eigen::Index>(i)] == asked[i],
+                 "output " + std::to_string(i) + " before the failure");
   }
   // outputs after t = 0 come from steps of nonzero size (CVODE once returned them after an
   // initial step that underflowed to 0)

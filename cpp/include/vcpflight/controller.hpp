@@ -48,8 +48,6 @@ struct Gains {
   static Gains paper(double k_c = 0.0);
   /// Throws InvalidArgument naming the gain, the value and the rule.
   void validate() const;
-  std::string repr() const;
-
   /// The field list (fields.hpp): equality here, the keyword constructor, attributes, replace,
   /// pickling and repr in the bindings.
   static constexpr auto fields() {
@@ -132,8 +130,6 @@ class VcpController {
   Input pfl_unchecked(const State& x, const Reference& ref) const;
   /// tracking without argument checks (the simulator's inner loop).
   AdaptiveOutput tracking_unchecked(const State& x, double b_hat, const Reference& ref) const;
-
-  std::string repr() const;
 
  private:
   // u of (33) for the drag estimate b, from the transform's terms at x and xi = eta - (phi, phi_dot).

@@ -41,7 +41,6 @@ struct VehicleParams {
   Mat3 inertia() const;
   /// r_w = l e3, the wing centre of pressure in the body frame [m].
   Vec3 r_w() const;
-  std::string repr() const;
 
   /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
   /// in the bindings.

@@ -60,7 +60,7 @@ struct Gains {
         field("Gamma", &Gains::Gamma, "adaptation gain of (31) [kg^2], > 0 (the paper's 0.3 mg-m-s is 0.3e-12)"),
         field("b_lower", &Gains::b_lower, "lower end of I_b [N s/m]"),
         field("b_upper", &Gains::b_upper, "upper end of I_b [N s/m]"),
-        field("k_p", &Gains::k_p, "k_p of (24), (26) > 0; 0 (not given): k_p_factor x the Lemma 2 bound over I_b"),
+        field("k_p", &Gains::k_p, "k_p of (24), (26) > 0; None (not given): k_p_factor x the Lemma 2 bound over I_b"),
         field("k_p_factor", &Gains::k_p_factor, "safety factor on the Lemma 2 bound when k_p is not given, > 1"),
         field("k_p_grid", &Gains::k_p_grid, "grid points for the maximum over I_b, >= 2"),
         field("allow_k_p_below_bound", &Gains::allow_k_p_below_bound,

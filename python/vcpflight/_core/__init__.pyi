@@ -622,7 +622,7 @@ class Gains:
         Gamma: adaptation gain of (31) [kg^2], > 0 (the paper's 0.3 mg-m-s is 0.3e-12)
         b_lower: lower end of I_b [N s/m]
         b_upper: upper end of I_b [N s/m]
-        k_p: k_p of (24), (26) > 0; 0 (not given): k_p_factor x the Lemma 2 bound over I_b
+        k_p: k_p of (24), (26) > 0; None (not given): k_p_factor x the Lemma 2 bound over I_b
         k_p_factor: safety factor on the Lemma 2 bound when k_p is not given, > 1
         k_p_grid: grid points for the maximum over I_b, >= 2
         allow_k_p_below_bound: accept an explicit k_p at or below the bound (for studies)
@@ -685,7 +685,7 @@ class Gains:
     @property
     def k_p(self) -> float | None:
         """
-        k_p of (24), (26) > 0; 0 (not given): k_p_factor x the Lemma 2 bound over I_b
+        k_p of (24), (26) > 0; None (not given): k_p_factor x the Lemma 2 bound over I_b
         """
     @property
     def k_p_factor(self) -> float:

@@ -16,8 +16,11 @@ scripts/lint.sh
 
 # The C++ suite is built in the Python package's build tree (build/python, Release), where
 # scripts/setup.sh has just compiled the core library for the extension: only the tests compile.
-echo "[test] C++ GoogleTest suite (build/python, beside the extension)"
-cmake -S . -B build/python -DVCPFLIGHT_BUILD_TESTS=ON >/dev/null
+# The fuzz targets are built there too, with gcc and tests/fuzz/replay_main.cpp, and replay their
+# committed corpora in ctest: so a change that breaks a fuzz target fails here, not only in
+# scripts/fuzz.sh at the end (the clang libFuzzer build).
+echo "[test] C++ GoogleTest suite and corpus replays (build/python, beside the extension)"
+cmake -S . -B build/python -DVCPFLIGHT_BUILD_TESTS=ON -DVCPFLIGHT_BUILD_FUZZERS=ON >/dev/null
 cmake --build build/python -j "$jobs"
 ctest --test-dir build/python --output-on-failure -j "$jobs"
 

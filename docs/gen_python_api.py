@@ -92,7 +92,7 @@ GROUPS: list[tuple[str, str, list[str]]] = [
     ),
     (
         "Simulation and results",
-        "The CVODE closed loop, the Monte Carlo runner and the saved trajectories.",
+        "The CVODE closed loop, its result (arrays, saving and loading), the Monte Carlo runner.",
         [
             "Simulator",
             "SimulationOptions",
@@ -101,7 +101,6 @@ GROUPS: list[tuple[str, str, list[str]]] = [
             "Method",
             "ControlMode",
             "ControllerKind",
-            "Trajectory",
             "BatchRunner",
             "RegulationStudy",
             "OutcomeCriteria",

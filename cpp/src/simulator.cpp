@@ -582,27 +582,19 @@ class Recorder {
  public:
   explicit Recorder(SimulationResult& res) : res_(res) {}
   void begin(std::size_t n, int m, bool estimate, bool wind) {
-    const auto rows = static_cast<Eigen::Index>(n);
-    res_.t.resize(rows);
-    res_.r.resize(rows, 3);
-    res_.v.resize(rows, 3);
-    res_.omega.resize(rows, 3);
-    res_.R.resize(rows, 9);
-    res_.b_hat.resize(rows);
-    res_.z.resize(rows, m);
-    res_.u.resize(rows, 4);
-    res_.phi.resize(rows, 3);
-    res_.phi_dot.resize(rows, 3);
-    res_.phi_ddot.resize(rows, 3);
-    res_.xi.resize(rows, 6);
-    res_.V.resize(rows);
-    res_.quaternion_norm.resize(rows);
-    const auto est_rows = estimate ? rows : 0;
-    res_.r_est.resize(est_rows, 3);
-    res_.v_est.resize(est_rows, 3);
-    res_.omega_est.resize(est_rows, 3);
-    res_.R_est.resize(est_rows, 9);
-    res_.wind.resize(wind ? rows : 0, 3);
+    const auto outputs = static_cast<Eigen::Index>(n);
+    for_each_array(res_, [&](const auto& entry, auto& a) {
+      const Eigen::Index rows = entry.rows == ResultRows::Always    ? outputs
+                                : entry.rows == ResultRows::Sensing ? (estimate ? outputs : 0)
+                                                                    : (wind ? outputs : 0);
+      using A = std::decay_t<decltype(a)>;
+      if constexpr (A::ColsAtCompileTime == 1)
+        a.resize(rows);
+      else if constexpr (A::ColsAtCompileTime == Eigen::Dynamic)
+        a.resize(rows, m);
+      else
+        a.resize(rows, A::ColsAtCompileTime);
+    });
   }
   template <int M>
   void add(const Simulator& sim, const OutputSample<M>& o) {
@@ -626,27 +618,14 @@ class Recorder {
   void end(const Simulator&) {
     const Eigen::Index n = k_;
     if (res_.t.size() == n) return;
-    res_.t.conservativeResize(n);
-    res_.r.conservativeResize(n, 3);
-    res_.v.conservativeResize(n, 3);
-    res_.omega.conservativeResize(n, 3);
-    res_.R.conservativeResize(n, 9);
-    res_.b_hat.conservativeResize(n);
-    res_.z.conservativeResize(n, res_.z.cols());
-    res_.u.conservativeResize(n, 4);
-    res_.phi.conservativeResize(n, 3);
-    res_.phi_dot.conservativeResize(n, 3);
-    res_.phi_ddot.conservativeResize(n, 3);
-    res_.xi.conservativeResize(n, 6);
-    res_.V.conservativeResize(n);
-    res_.quaternion_norm.conservativeResize(n);
-    if (res_.r_est.rows() > 0) {
-      res_.r_est.conservativeResize(n, 3);
-      res_.v_est.conservativeResize(n, 3);
-      res_.omega_est.conservativeResize(n, 3);
-      res_.R_est.conservativeResize(n, 9);
-    }
-    if (res_.wind.rows() > 0) res_.wind.conservativeResize(n, 3);
+    for_each_array(res_, [&](const auto&, auto& a) {
+      using A = std::decay_t<decltype(a)>;
+      if (a.rows() == 0) return;  // a sensing or wind array of a run without them
+      if constexpr (A::ColsAtCompileTime == 1)
+        a.conservativeResize(n);
+      else
+        a.conservativeResize(n, a.cols());
+    });
   }
 
  private:
@@ -1116,6 +1095,23 @@ State state_row(const SimulationResult::Rows<3>& r, const SimulationResult::Rows
   return x;
 }
 }  // namespace
+
+void SimulationResult::validate(const char* name) const {
+  const Eigen::Index n = t.size();
+  for_each_array(*this, [&](const auto& entry, const auto& a) {
+    const bool optional = entry.rows != ResultRows::Always;
+    if (a.rows() != n && !(optional && a.rows() == 0))
+      throw InvalidArgument(std::string(name) + "." + entry.name + " has " + std::to_string(a.rows()) +
+                            " rows; it must have one per output time (" + std::to_string(n) + ")" +
+                            (optional ? " or none" : ""));
+  });
+  if (z.cols() < 1) throw InvalidArgument(std::string(name) + ".z must have at least one column, got 0");
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!std::isfinite(t(i)) || (i > 0 && !(t(i) > t(i - 1))))
+      throw InvalidArgument(std::string(name) + ".t must be finite and increasing; t[" + std::to_string(i) +
+                            "] = " + format_double(t(i)));
+  }
+}
 
 State SimulationResult::state(std::size_t i) const { return state_row(r, R, v, omega, i); }
 

@@ -1,10 +1,18 @@
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
 #include <optional>
 #include <string>
+#include <tuple>
+#include <type_traits>
+#include <utility>
+#include <vector>
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
 
 #include "bind_plugins.hpp"
 #include "bindings.hpp"
@@ -162,6 +170,275 @@ py::array result_view(const py::object& owner, const double* data, Eigen::Index 
   py::detail::array_proxy(a.ptr())->flags &= ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;
   return a;
 }
+
+// ---- SimulationResult, the one result type -------------------------------------------------
+
+// A read-only view of one array of the result `owner` (its shape from the array list).
+template <class A>
+py::array array_view(const py::object& owner, const A& a, bool rotation) {
+  std::vector<py::ssize_t> row;
+  if constexpr (A::ColsAtCompileTime != 1) {
+    if (rotation)
+      row = {3, 3};
+    else
+      row = {static_cast<py::ssize_t>(a.cols())};
+  }
+  return result_view(owner, a.data(), a.rows(), row);
+}
+
+// Copies `value` (array-like) into the result's array `a`, checking its shape against the list
+// entry (the argument is named arrays['<name>']).
+template <class Entry, class A>
+void fill_array(const Entry& entry, A& a, const py::handle& value, Eigen::Index n_expected) {
+  const std::string name = std::string("arrays['") + entry.name + "']";
+  py::array_t<double, py::array::c_style | py::array::forcecast> v;
+  try {
+    v = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(value);
+  } catch (const py::error_already_set&) {
+  }
+  if (!v) throw InvalidArgument(name + " must be an array of floats, got " + std::string(py::str(py::type::of(value))));
+  std::vector<py::ssize_t> row;  // the shape one row must have (-1: any number of columns, >= 1)
+  if constexpr (A::ColsAtCompileTime != 1) {
+    if (entry.rotation)
+      row = {3, 3};
+    else
+      row = {A::ColsAtCompileTime == Eigen::Dynamic ? -1 : static_cast<py::ssize_t>(A::ColsAtCompileTime)};
+  }
+  bool ok = v.ndim() == static_cast<py::ssize_t>(row.size() + 1);
+  for (std::size_t k = 0; ok && k < row.size(); ++k) ok = row[k] < 0 ? v.shape(k + 1) >= 1 : v.shape(k + 1) == row[k];
+  std::string want = "(n";
+  for (auto d : row) want += d < 0 ? ", m" : ", " + std::to_string(d);
+  want += row.empty() ? ",)" : ")";
+  std::string got = "(";
+  for (py::ssize_t k = 0; k < v.ndim(); ++k) got += (k ? ", " : "") + std::to_string(v.shape(k));
+  got += v.ndim() == 1 ? ",)" : ")";
+  if (!ok) throw InvalidArgument(name + " must have shape " + want + ", got " + got);
+  const Eigen::Index rows = v.ndim() > 0 ? static_cast<Eigen::Index>(v.shape(0)) : 0;
+  if (rows != n_expected && !(entry.rows != ResultRows::Always && rows == 0))
+    throw InvalidArgument(name + " has " + std::to_string(rows) + " rows; it must have one per output time (" +
+                          std::to_string(n_expected) + ")" + (entry.rows != ResultRows::Always ? " or none" : ""));
+  if constexpr (A::ColsAtCompileTime == 1)
+    a.resize(rows);
+  else if constexpr (A::ColsAtCompileTime == Eigen::Dynamic)
+    a.resize(rows, static_cast<Eigen::Index>(v.shape(1)));
+  else
+    a.resize(rows, A::ColsAtCompileTime);
+  if (rows > 0) std::copy(v.data(), v.data() + v.size(), a.data());
+}
+
+py::dict stats_dict(const SolverStats& stats) {
+  py::dict d;
+  for_each_field<SolverStats>([&](const auto& f) { d[f.name] = f.get(stats); });
+  return d;
+}
+
+SolverStats stats_from(const py::dict& d) {
+  SolverStats stats;
+  for (const auto& item : d) {
+    const std::string key = py::str(item.first);
+    bool known = false;
+    for_each_field<SolverStats>([&](const auto& f) {
+      if (key != f.name) return;
+      known = true;
+      using T = typename std::decay_t<decltype(f)>::value_type;
+      try {
+        f.get(stats) = static_cast<T>(py::cast<double>(item.second));
+      } catch (const py::cast_error&) {
+        throw InvalidArgument("stats['" + key + "'] must be a number, got " +
+                              std::string(py::str(py::type::of(item.second))));
+      }
+    });
+    if (!known) throw InvalidArgument("stats has no counter '" + key + "' (known: the keys of a run's stats)");
+  }
+  return stats;
+}
+
+// "t, r, R, ...": the names of the result's arrays, in the order of the list.
+std::string result_array_names() {
+  std::string names;
+  const SimulationResult probe;
+  for_each_array(
+      probe, [&](const auto& entry, const auto&) { names += (names.empty() ? "" : ", ") + std::string(entry.name); });
+  return names;
+}
+
+// A result from a dict of arrays and how the run ended, copied and checked (from_arrays, unpickling).
+SimulationResult build_result(const py::dict& arrays, bool success, const std::string& message,
+                              const std::string& flag_name, int flag, std::optional<double> t_end,
+                              const std::optional<py::dict>& stats) {
+  SimulationResult r;
+  if (!arrays.contains("t")) throw InvalidArgument("arrays must hold 't', the output times");
+  for (const auto& item : arrays) {
+    const std::string key = py::str(item.first);
+    bool known = false;
+    for_each_array(r, [&](const auto& entry, auto&) { known = known || key == entry.name; });
+    if (!known)
+      throw InvalidArgument("arrays['" + key + "'] is not an array of a result (they are: " + result_array_names() +
+                            ")");
+  }
+  const py::array t = py::array::ensure(arrays["t"]);
+  const Eigen::Index n = t && t.ndim() == 1 ? static_cast<Eigen::Index>(t.shape(0)) : 0;
+  for_each_array(r, [&](const auto& entry, auto& a) {
+    if (arrays.contains(entry.name))
+      fill_array(entry, a, arrays[entry.name], n);
+    else if (entry.rows == ResultRows::Always && std::string(entry.name) != "z")
+      throw InvalidArgument(std::string("arrays must hold '") + entry.name + "', " + entry.doc);
+  });
+  if (!arrays.contains("z")) r.z = r.b_hat;  // a VCP controller's internal state: b_hat alone
+  r.validate("arrays");
+  r.success = success;
+  r.message = message;
+  r.flag_name = flag_name;
+  r.flag = flag;
+  r.t_end = t_end ? *t_end : (n > 0 ? r.t(n - 1) : 0.0);
+  if (stats) r.stats = stats_from(*stats);
+  return r;
+}
+
+// The result's meta dict, kept in the instance __dict__ (py::dynamic_attr).
+py::dict meta_of(const py::object& self) {
+  py::dict d = self.attr("__dict__");
+  if (!d.contains("meta")) d["meta"] = py::dict();
+  return d["meta"];
+}
+
+py::object results_module() { return py::module_::import("vcpflight.results"); }
+
+void bind_result(py::module_& m) {
+  py::class_<SimulationResult> cls(
+      m, "SimulationResult", py::dynamic_attr(),
+      "A simulated run: one row per output time, every array in SI units and a read-only NumPy view of the\n"
+      "C++ storage (no copy), how the run ended, the solver's counters, and a free-form ``meta`` dict.\n"
+      "On failure the arrays hold every output reached and, last, the state where the run stopped.\n"
+      "Save with save_npz, load with SimulationResult.load_npz; build from arrays with from_arrays.");
+  std::apply(
+      [&](const auto&... entry) {
+        (cls.def_property_readonly(
+             entry.name,
+             [member = entry.member, rotation = entry.rotation](const py::object& self) {
+               return array_view(self, self.cast<const SimulationResult&>().*member, rotation);
+             },
+             (std::string(entry.doc) + " (a read-only view)").c_str()),
+         ...);
+      },
+      SimulationResult::arrays());
+  cls.def_readonly("success", &SimulationResult::success)
+      .def_readonly("message", &SimulationResult::message, "'' on success, else what went wrong, with the time")
+      .def_readonly("flag_name", &SimulationResult::flag_name,
+                    "SUNDIALS' return flag name (e.g. CV_TOO_MUCH_WORK) on failure")
+      .def_readonly("flag", &SimulationResult::flag, "SUNDIALS' return flag (0 on success)")
+      .def_readonly("t_end", &SimulationResult::t_end, "the time reached [s] (the last output's)")
+      .def_property_readonly(
+          "stats",
+          [](const SimulationResult& r) -> py::typing::Dict<py::str, py::float_> { return stats_dict(r.stats); },
+          "the solver's counters and the wall time [s] (a new dict)")
+      .def_property(
+          "meta", [](const py::object& self) -> py::typing::Dict<py::str, py::object> { return meta_of(self); },
+          [](const py::object& self, const py::dict& meta) { self.attr("__dict__")["meta"] = meta; },
+          "free-form description of the run (parameters, gains, scenario): a dict, saved with the result")
+      .def(
+          "with_meta",
+          [](const py::object& self, const py::dict& meta) {
+            self.attr("__dict__")["meta"] = meta.attr("copy")();
+            return py::typing::Union<SimulationResult>(self);
+          },
+          py::arg("meta"), "Sets meta to a copy of `meta` and returns this result (not a copy of it).")
+      .def_static(
+          "array_names",
+          []() {
+            py::list names;
+            const SimulationResult probe;
+            for_each_array(probe, [&](const auto& entry, const auto&) { names.append(entry.name); });
+            return py::typing::List<py::str>(names);
+          },
+          ("The names of the per-output arrays, in order: " + result_array_names() + ".").c_str())
+      .def_static(
+          "from_arrays",
+          [](const py::dict& arrays, bool success, const std::string& message, const std::string& flag_name,
+             std::optional<double> t_end, std::optional<py::dict> stats, std::optional<py::dict> meta) {
+            py::object out =
+                py::cast(build_result(arrays, success, message, flag_name, success ? 0 : -1, t_end, stats));
+            out.attr("__dict__")["meta"] = meta ? meta->attr("copy")() : py::dict();
+            return py::typing::Union<SimulationResult>(out);  // typed as the result in the stub
+          },
+          py::arg("arrays"), py::kw_only(), py::arg("success") = true, py::arg("message") = "",
+          py::arg("flag_name") = "", py::arg("t_end") = py::none(), py::arg("stats") = py::none(),
+          py::arg("meta") = py::none(),
+          "A result from arrays (a dict name -> array-like; the names of array_names()), copied and checked:\n"
+          "'t' and every array that a run always records are required, each with one row per time; z\n"
+          "defaults to b_hat as one column, the sensing and wind arrays to none. t_end defaults to the last\n"
+          "time; stats is a dict of solver counters (the keys of a run's stats).")
+      // derived quantities
+      .def_property_readonly(
+          "eta1",
+          [](const SimulationResult& r) {
+            SimulationResult::Rows<3> e = r.phi + r.xi.leftCols<3>();
+            return e;
+          },
+          "(n, 3) VCP position eta1 = phi + xi[:, :3] [m] (a new array)")
+      .def_property_readonly(
+          "tracking_error",
+          [](const SimulationResult& r) { return Eigen::VectorXd(r.xi.leftCols<3>().rowwise().norm()); },
+          "(n,) |xi1| = |eta1 - phi| [m] (a new array)")
+      .def_property_readonly(
+          "tilt",
+          [](const SimulationResult& r) {
+            Eigen::VectorXd tilt(r.R.rows());
+            for (Eigen::Index i = 0; i < r.R.rows(); ++i)  // the body z axis is column 2 of R: entries 2, 5, 8
+              tilt(i) = std::atan2(std::hypot(r.R(i, 2), r.R(i, 5)), r.R(i, 8));
+            return tilt;
+          },
+          "(n,) angle between the body z axis and the world z axis [rad] (a new array)")
+      .def(
+          "at",
+          [](const py::object& self, double time, const std::string& name) {
+            return py::array::ensure(results_module().attr("interpolate")(self, time, name));
+          },
+          py::arg("time"), py::arg("name"),
+          "The array `name` linearly interpolated at `time` [s] (within [t[0], t[-1]]).")
+      .def(
+          "save_npz",
+          [](const py::object& self, const std::filesystem::path& path) {
+            return results_module().attr("save_npz")(self, path).cast<std::filesystem::path>();
+          },
+          py::arg("path"),
+          "Save to a compressed .npz: every array, and a JSON string 'info' (success, message, flag_name, t_end,\n"
+          "stats, meta, units). Returns the path.")
+      .def_static(
+          "load_npz",
+          [](const std::filesystem::path& path) {
+            return py::typing::Union<SimulationResult>(results_module().attr("load_npz")(path));
+          },
+          py::arg("path"),
+          "Load a file written by save_npz (files from before the sensing and wind arrays, or without z, load\n"
+          "with those defaulted as in from_arrays).")
+      .def(py::pickle(
+          [](const py::object& self) {
+            const auto& r = self.cast<const SimulationResult&>();
+            py::dict arrays;
+            for_each_array(
+                r, [&](const auto& entry, const auto&) { arrays[entry.name] = self.attr(entry.name).attr("copy")(); });
+            return py::make_tuple(arrays, r.success, r.message, r.flag_name, r.flag, r.t_end, stats_dict(r.stats),
+                                  meta_of(self));
+          },
+          [](const py::tuple& state) {
+            if (state.size() != 8)
+              throw InvalidArgument("a pickled SimulationResult has 8 parts, got " + std::to_string(state.size()));
+            py::dict attributes;
+            attributes["meta"] = state[7];
+            return std::make_pair(build_result(state[0], state[1].cast<bool>(), state[2].cast<std::string>(),
+                                               state[3].cast<std::string>(), state[4].cast<int>(),
+                                               state[5].cast<double>(), state[6].cast<py::dict>()),
+                                  attributes);
+          }))
+      .def("__len__", [](const SimulationResult& r) { return r.size(); })
+      .def("__repr__", [](const py::object& self) {
+        const auto& r = self.cast<const SimulationResult&>();
+        return "SimulationResult(n=" + std::to_string(r.size()) + ", t_end=" + format_double(r.t_end) +
+               ", success=" + (r.success ? "True" : "False") + (r.success ? "" : ", message='" + r.message + "'") +
+               ", steps=" + std::to_string(r.stats.steps) + ")";
+      });
+}
 }  // namespace
 
 void bind_simulation(py::module_& m) {
@@ -171,173 +448,7 @@ void bind_simulation(py::module_& m) {
       "resolved_output_times", [](const SimulationOptions& o) { return vector_of(o.resolved_output_times()); },
       "The output times these options ask for (output_times, or 0, output_dt, ..., t_final) [s].");
 
-  py::class_<SimulationResult>(
-      m, "SimulationResult",
-      "A simulated trajectory (one row per output time) and how the run ended.\n"
-      "On failure the arrays hold every output reached and, last, the state where CVODE stopped.")
-      .def_property_readonly(
-          "t",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.t.data(), r.t.rows(), {});
-          },
-          "(n,) [s] (a read-only view)")
-      .def_property_readonly(
-          "r",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.r.data(), r.r.rows(), {3});
-          },
-          "(n, 3) CoM position [m] (a read-only view)")
-      .def_property_readonly(
-          "R",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.R.data(), r.R.rows(), {3, 3});
-          },
-          "(n, 3, 3) attitude (exact rotations) (a read-only view)")
-      .def_property_readonly(
-          "v",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.v.data(), r.v.rows(), {3});
-          },
-          "(n, 3) CoM velocity [m/s] (a read-only view)")
-      .def_property_readonly(
-          "omega",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.omega.data(), r.omega.rows(), {3});
-          },
-          "(n, 3) body angular velocity [rad/s] (a read-only view)")
-      .def_property_readonly(
-          "b_hat",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.b_hat.data(), r.b_hat.rows(), {});
-          },
-          "(n,) [N s/m] (a read-only view)")
-      .def_property_readonly(
-          "z",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.z.data(), r.z.rows(), {r.z.cols()});
-          },
-          "(n, m) the controller's internal state (b_hat alone for a VCP controller; the adaptive cascade's\n"
-          "(d_1, d_2 [N m], a_z [m/s^2])) (a read-only view)")
-      .def_property_readonly(
-          "u",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.u.data(), r.u.rows(), {4});
-          },
-          "(n, 4) input (T [m/s^2], tau [N m]) (a read-only view)")
-      .def_property_readonly(
-          "phi",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.phi.data(), r.phi.rows(), {3});
-          },
-          "(n, 3) reference [m] (a read-only view)")
-      .def_property_readonly(
-          "phi_dot",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.phi_dot.data(), r.phi_dot.rows(), {3});
-          },
-          "(n, 3) [m/s] (a read-only view)")
-      .def_property_readonly(
-          "phi_ddot",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.phi_ddot.data(), r.phi_ddot.rows(), {3});
-          },
-          "(n, 3) [m/s^2] (a read-only view)")
-      .def_property_readonly(
-          "xi",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.xi.data(), r.xi.rows(), {6});
-          },
-          "(n, 6) VCP error (eta1 - phi, eta2 - phi_dot) (a read-only view)")
-      .def_property_readonly(
-          "V",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.V.data(), r.V.rows(), {});
-          },
-          "(n,) Lyapunov function (23) (a read-only view)")
-      .def_property_readonly(
-          "r_est",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.r_est.data(), r.r_est.rows(), {3});
-          },
-          "(n, 3) position the controller used [m] (held value; (0, 3) when sensing is off) (a read-only view)")
-      .def_property_readonly(
-          "R_est",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.R_est.data(), r.R_est.rows(), {3, 3});
-          },
-          "(n, 3, 3) attitude the controller used ((0, 3, 3) when sensing is off) (a read-only view)")
-      .def_property_readonly(
-          "v_est",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.v_est.data(), r.v_est.rows(), {3});
-          },
-          "(n, 3) velocity the controller used [m/s] ((0, 3) when sensing is off) (a read-only view)")
-      .def_property_readonly(
-          "omega_est",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.omega_est.data(), r.omega_est.rows(), {3});
-          },
-          "(n, 3) body angular velocity the controller used [rad/s] ((0, 3) when sensing is off) (a read-only view)")
-      .def_property_readonly(
-          "wind",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.wind.data(), r.wind.rows(), {3});
-          },
-          "(n, 3) wind velocity at the vehicle [m/s], world frame ((0, 3) when options.wind is not active) (a "
-          "read-only view)")
-      .def_property_readonly(
-          "quaternion_norm",
-          [](py::object self) {
-            const auto& r = self.cast<const SimulationResult&>();
-            return result_view(self, r.quaternion_norm.data(), r.quaternion_norm.rows(), {});
-          },
-          "(n,) norm of the integrated quaternion before normalisation (a read-only view)")
-      .def_readonly("success", &SimulationResult::success)
-      .def_readonly("message", &SimulationResult::message)
-      .def_readonly("flag_name", &SimulationResult::flag_name)
-      .def_readonly("flag", &SimulationResult::flag)
-      .def_readonly("t_end", &SimulationResult::t_end)
-      .def_property_readonly(
-          "stats",
-          [](const SimulationResult& r) -> py::typing::Dict<py::str, py::float_> {
-            py::dict s;
-            s["steps"] = r.stats.steps;
-            s["rhs_evaluations"] = r.stats.rhs_evaluations;
-            s["error_test_failures"] = r.stats.error_test_failures;
-            s["nonlinear_iterations"] = r.stats.nonlinear_iterations;
-            s["nonlinear_convergence_failures"] = r.stats.nonlinear_convergence_failures;
-            s["jacobian_evaluations"] = r.stats.jacobian_evaluations;
-            s["reinitialisations"] = r.stats.reinitialisations;
-            s["projection_events"] = r.stats.projection_events;
-            s["last_step"] = r.stats.last_step;
-            s["wall_time"] = r.stats.wall_time;
-            return s;
-          },
-          "CVODE's counters and the wall time [s]")
-      .def("__len__", [](const SimulationResult& r) { return r.size(); })
-      .def("__repr__", [](const SimulationResult& r) {
-        return "SimulationResult(n=" + std::to_string(r.size()) + ", t_end=" + format_double(r.t_end) +
-               ", success=" + (r.success ? "True" : "False") + (r.success ? "" : ", message='" + r.message + "'") +
-               ", steps=" + std::to_string(r.stats.steps) + ")";
-      });
+  bind_result(m);
 
   py::class_<Simulator>(m, "Simulator",
                         "Closed-loop simulation with SUNDIALS CVODE of the plant (1)-(6) (true parameters) and a VCP\n"

@@ -92,7 +92,6 @@ from ._core import (  # the per-stroke flapping-wing plant (flapping.hpp)
     identify_drag,
     wing_wrench,
 )
-from .results import Trajectory
 
 OUTCOMES = outcome_names()  #: outcome names of the Monte Carlo study, by code (batch.hpp)
 
@@ -122,7 +121,6 @@ __all__ = [
     "SimulationOptions",
     "SimulationResult",
     "Simulator",
-    "Trajectory",
     "State",
     "StateDerivative",
     "VcpController",

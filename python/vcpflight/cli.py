@@ -537,7 +537,7 @@ def _add_view_parser(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "view",
         help="interactive 3D replay of saved runs (one self-contained HTML page), or a video of it",
-        description="Replay runs saved as .npz (Trajectory.save_npz, the experiments' trajectory files, or any "
+        description="Replay runs saved as .npz (SimulationResult.save_npz, the experiments' trajectory files, or any "
         "file with t, r and R or q): the body to scale with its wings and axes, the CoM and VCP traces, the "
         "reference, the thrust vector, and tilt, |xi_1|, b_hat and T as synchronised plots. Writes one HTML file "
         "with three.js inlined (opens offline from file://), and with --video an MP4 (ffmpeg) or GIF.",

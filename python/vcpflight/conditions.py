@@ -41,6 +41,7 @@ from ._core import (
     PaperScenario,
     Reference,
     SimulationOptions,
+    SimulationResult,
     Simulator,
     State,
     VcpController,
@@ -49,7 +50,6 @@ from ._core import (
     feasible_lissajous_amplitude,
     feasible_lissajous_period,
 )
-from .results import Trajectory
 
 __all__ = [
     "FeasibilityStudy",
@@ -79,7 +79,7 @@ def report_dict(report: FeasibilityReport) -> dict[str, Any]:
 
 
 def run_metrics(
-    run: Trajectory, limits: InputLimits, tail: float = 2.0, com_offset: float | None = None
+    run: SimulationResult, limits: InputLimits, tail: float = 2.0, com_offset: float | None = None
 ) -> dict[str, Any]:
     """Tracking error, time at the limits and attitude of one closed-loop run.
 
@@ -129,7 +129,7 @@ def run_metrics(
     return out
 
 
-def qp_metrics(run: Trajectory, qp: ClfQpController) -> dict[str, float]:
+def qp_metrics(run: SimulationResult, qp: ClfQpController) -> dict[str, float]:
     """How often the CLF-QP's Lyapunov constraint was active or impossible along a run.
 
     Returns ``qp_active_fraction`` (share of the output times with lambda > 0: the QP moved off
@@ -156,7 +156,7 @@ class FeasibilityStudy:
     period_check: FeasibilityReport  #: the time-scaled reference, with t, u, tilt
     shaped_check: FeasibilityReport  #: the blended, time-scaled reference from the initial attitude
     #: unlimited, clipping, shaped, clipping_sampled, clf_qp, clf_qp_shaped
-    runs: dict[str, Trajectory] = field(default_factory=dict)
+    runs: dict[str, SimulationResult] = field(default_factory=dict)
 
 
 def run_feasibility_study(
@@ -219,28 +219,27 @@ def run_feasibility_study(
 
     controller = VcpController(plant, gains)
 
-    def run(reference: Any, lim: InputLimits | None) -> Trajectory:
+    def run(reference: Any, lim: InputLimits | None) -> SimulationResult:
         options = SimulationOptions(t_final=t_final, output_dt=1e-3, rtol=1e-8, limits=lim)
         result = Simulator(plant, controller, "adaptive", reference, options).run(x0, sc.b_hat0)
-        return Trajectory.from_result(result, meta={"k_c": k_c})
+        return result.with_meta({"k_c": k_c})
 
     qp = ClfQpController(controller, limits, ClfQpOptions(b_hat0=sc.b_hat0))
 
     def sampled_options() -> SimulationOptions:
         return SimulationOptions(t_final=t_final, output_dt=1e-3, rtol=1e-8, limits=limits, mode="sampled")
 
-    def run_qp(reference: Any) -> Trajectory:
+    def run_qp(reference: Any) -> SimulationResult:
         result = Simulator(plant, qp, reference, sampled_options()).run(x0)
-        return Trajectory.from_result(result, meta={"k_c": k_c, "controller": "clf_qp"})
+        return result.with_meta({"k_c": k_c, "controller": "clf_qp"})
 
     runs = {
         "unlimited": run(sc.reference, None),
         "clipping": run(sc.reference, limits),
         "shaped": run(shaped, limits),
-        "clipping_sampled": Trajectory.from_result(
-            Simulator(plant, controller, "adaptive", sc.reference, sampled_options()).run(x0, sc.b_hat0),
-            meta={"k_c": k_c},
-        ),
+        "clipping_sampled": Simulator(plant, controller, "adaptive", sc.reference, sampled_options())
+        .run(x0, sc.b_hat0)
+        .with_meta({"k_c": k_c}),
         "clf_qp": run_qp(sc.reference),
         "clf_qp_shaped": run_qp(shaped),
     }

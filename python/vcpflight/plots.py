@@ -1,6 +1,6 @@
 """Figures for papers: the Lissajous run's Fig. 2 and the plots a reader needs to judge it.
 
-All functions take :class:`~vcpflight.results.Trajectory` objects and return Matplotlib
+All functions take :class:`~vcpflight.SimulationResult` objects and return Matplotlib
 figures; :func:`save` writes a figure as PNG (300 dpi) and PDF (vector). The module leaves
 the backend alone (the command line selects Agg; a notebook shows the figures inline).
 Colours follow the paper's Fig. 2: reference red, k_c = 0 green, k_c = 3 blue.
@@ -14,8 +14,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ._core import SimulationResult
 from .experiments.checkpoint import atomic_output
-from .results import Trajectory
 
 __all__ = [
     "fig2a_3d",
@@ -55,7 +55,7 @@ def run_color(k_c: float) -> str:
     return cycle[int(abs(hash(k_c))) % len(cycle)]
 
 
-def _label(traj: Trajectory) -> str:
+def _label(traj: SimulationResult) -> str:
     return f"$k_c = {traj.meta.get('k_c', float('nan')):g}$"
 
 
@@ -72,7 +72,9 @@ def save(fig: plt.Figure, out_dir: Path, name: str) -> dict[str, Path]:
     return paths
 
 
-def fig2a_3d(traj: Trajectory, glyph_time: float = 0.5, glyph_every: float = 0.05, glyph_scale: float = 1.0):
+def fig2a_3d(
+    traj: SimulationResult, glyph_time: float = 0.5, glyph_every: float = 0.05, glyph_scale: float = 1.0
+):
     """Fig. 2(a): reference, VCP and CoM paths in 3D with body glyphs over [0, glyph_time] s.
 
     A glyph is the body z axis from the CoM to the VCP (length gamma l) with the wing bar
@@ -104,7 +106,7 @@ def fig2a_3d(traj: Trajectory, glyph_time: float = 0.5, glyph_every: float = 0.0
         return fig
 
 
-def fig2b_xy(trajs: Mapping[float, Trajectory]):
+def fig2b_xy(trajs: Mapping[float, SimulationResult]):
     """Fig. 2(b): the VCP in the (x, y) plane with the reference, one curve per k_c."""
     with plt.rc_context(STYLE):
         fig, ax = plt.subplots(figsize=(SINGLE, SINGLE), layout="constrained")
@@ -120,7 +122,7 @@ def fig2b_xy(trajs: Mapping[float, Trajectory]):
         return fig
 
 
-def fig2c_b_hat(trajs: Mapping[float, Trajectory]):
+def fig2c_b_hat(trajs: Mapping[float, SimulationResult]):
     """Fig. 2(c): the estimate b_hat(t) for each k_c, the true b_w, I_b; and the relative error."""
     with plt.rc_context(STYLE):
         fig, (ax, ax2) = plt.subplots(2, 1, figsize=(SINGLE, SINGLE * 1.2), sharex=True, layout="constrained")
@@ -145,7 +147,7 @@ def fig2c_b_hat(trajs: Mapping[float, Trajectory]):
         return fig
 
 
-def tracking_error(trajs: Mapping[float, Trajectory]):
+def tracking_error(trajs: Mapping[float, SimulationResult]):
     """|xi1|(t) = |eta1 - phi| on a log scale."""
     with plt.rc_context(STYLE):
         fig, ax = plt.subplots(figsize=(SINGLE, SINGLE * 0.7), layout="constrained")
@@ -158,7 +160,7 @@ def tracking_error(trajs: Mapping[float, Trajectory]):
         return fig
 
 
-def tilt(trajs: Mapping[float, Trajectory]):
+def tilt(trajs: Mapping[float, SimulationResult]):
     """The body tilt angle acos(e3 . R e3) in degrees."""
     with plt.rc_context(STYLE):
         fig, ax = plt.subplots(figsize=(SINGLE, SINGLE * 0.7), layout="constrained")
@@ -172,7 +174,7 @@ def tilt(trajs: Mapping[float, Trajectory]):
         return fig
 
 
-def inputs(trajs: Mapping[float, Trajectory]):
+def inputs(trajs: Mapping[float, SimulationResult]):
     """Thrust per unit mass T and the torques tau_1, tau_2, tau_3."""
     with plt.rc_context(STYLE):
         fig, axes = plt.subplots(
@@ -191,7 +193,7 @@ def inputs(trajs: Mapping[float, Trajectory]):
         return fig
 
 
-def lyapunov(trajs: Mapping[float, Trajectory]):
+def lyapunov(trajs: Mapping[float, SimulationResult]):
     """The Lyapunov function V (23) with xi in place of eta, on a log scale."""
     with plt.rc_context(STYLE):
         fig, ax = plt.subplots(figsize=(SINGLE, SINGLE * 0.7), layout="constrained")
@@ -205,7 +207,7 @@ def lyapunov(trajs: Mapping[float, Trajectory]):
 
 
 def lissajous_figures(
-    trajs: Mapping[float, Trajectory], out_dir: str | Path, glyph_time: float = 0.5
+    trajs: Mapping[float, SimulationResult], out_dir: str | Path, glyph_time: float = 0.5
 ) -> dict[str, Path]:
     """Every figure of the Lissajous experiment, written to out_dir (PNG + PDF)."""
     out = Path(out_dir)

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstddef>
 #include <optional>
+#include <string>
 #include <type_traits>
 #include <typeinfo>
 #include <utility>
@@ -163,4 +164,24 @@ TEST(FieldLists, EqualityIsExactAndNestedValuesCompareByField) {
   EXPECT_FALSE(o == p);
   p.wind.field.gust.amplitude.z() = 0.0;
   EXPECT_TRUE(o == p);
+}
+
+TEST(ResultArrays, ListEveryArrayOfSimulationResultOnceAndTheSolverCountersHaveAFieldList) {
+  // the base RunStatus, then one member per array
+  static_assert(aggregate_arity<SimulationResult>() == 1 + std::tuple_size_v<decltype(SimulationResult::arrays())>,
+                "SimulationResult::arrays() must list every array member of SimulationResult");
+  std::vector<std::string> names;
+  SimulationResult r;
+  std::vector<const void*> members;
+  for_each_array(r, [&](const auto& entry, const auto& a) {
+    names.emplace_back(entry.name);
+    members.push_back(&a);
+  });
+  for (std::size_t i = 0; i < names.size(); ++i)
+    for (std::size_t j = i + 1; j < names.size(); ++j) {
+      EXPECT_NE(names[i], names[j]);
+      EXPECT_NE(members[i], members[j]) << names[i] << " and " << names[j] << " are the same member";
+    }
+  VCPFLIGHT_EXPECT_LIST_COVERS(SolverStats);
+  check_all(Types<SolverStats>{});
 }

@@ -186,11 +186,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::size_t n = res.size();
   const Eigen::Index rows = res.t.size();
   const bool sane = plant.sane && ref.sane && x0.sane;
-  FUZZ_CHECK(res.r.rows() == rows && res.v.rows() == rows && res.omega.rows() == rows && res.R.rows() == rows &&
-                 res.b_hat.size() == rows && res.z.rows() == rows && res.u.rows() == rows && res.phi.rows() == rows &&
-                 res.phi_dot.rows() == rows && res.phi_ddot.rows() == rows && res.xi.rows() == rows &&
-                 res.V.size() == rows && res.quaternion_norm.size() == rows,
-             "the result's arrays differ in length");
+  for_each_array(res, [&](const auto& entry, const auto& a) {
+    const bool has_rows = entry.rows == ResultRows::Always ||
+                          (entry.rows == ResultRows::Sensing && opt.o.sensing.enabled) ||
+                          (entry.rows == ResultRows::Wind && opt.o.wind.active());
+    FUZZ_CHECK(a.rows() == (has_rows ? rows : 0), std::string("result.") + entry.name + " has " +
+                                                      std::to_string(a.rows()) + " rows, t has " +
+                                                      std::to_string(rows));
+  });
   for (std::size_t i = 0; i < n; ++i) {
     const auto k = static_cast<Eigen::Index>(i);
     FUZZ_CHECK(std::isfinite(res.t[k]) && res.t[k] >= 0.0 && res.t[k] <= opt.o.t_final,

@@ -36,7 +36,7 @@ def test_demanded_input_is_what_the_pfl_closed_loop_applies_on_the_reference():
         vf.Lissajous(),
         vf.SimulationOptions(t_final=0.3, output_dt=1e-3, rtol=1e-10, atol=1e-12),
     )
-    run = vf.Trajectory.from_result(sim.run(x0, b_hat0=P.b_w))
+    run = sim.run(x0, b_hat0=P.b_w)
     np.testing.assert_allclose(rep.t[::10], run.t, atol=1e-12)
     np.testing.assert_allclose(rep.u[::10, 0], run.u[:, 0], rtol=0, atol=1e-3 * np.abs(rep.u[:, 0]).max())
 

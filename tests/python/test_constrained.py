@@ -227,7 +227,7 @@ def test_clf_qp_closes_the_loop_on_the_shaped_reference_within_the_authors_limit
     opts = vf.SimulationOptions(t_final=4.0, output_dt=1e-2, limits=limits)
     sim = vf.Simulator(sc.plant, qp, shaped, opts)
     assert sim.controller_name == "clf_qp"
-    traj = vf.Trajectory.from_result(sim.run(sc.x0))
+    traj = sim.run(sc.x0)
     assert traj.success
     assert traj.b_hat[0] == sc.b_hat0
     assert np.linalg.norm(traj.xi[-1, :3]) < 5e-3

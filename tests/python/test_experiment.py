@@ -41,7 +41,7 @@ def test_outputs_written_in_open_formats(short_runs, tmp_path):
     rows = json.loads((tmp_path / "summary.json").read_text())
     assert [r["k_c"] for r in rows] == [0.0, 3.0]
     assert (tmp_path / "summary.csv").read_text().startswith("k_c,success,")
-    back = vf.Trajectory.load_npz(tmp_path / "trajectory_kc3.npz")
+    back = vf.SimulationResult.load_npz(tmp_path / "trajectory_kc3.npz")
     np.testing.assert_array_equal(back.r, results[3.0].r)
     assert json.loads((tmp_path / "config.json").read_text())["Gamma"] == 0.3e-12
     assert "summary.json" in paths

@@ -1,6 +1,6 @@
 """Flight conditions inside the simulation loop from Python (issue 14): WindOptions and
 SensingOptions in SimulationOptions, Simulator.run(seed=...), the recorded estimate and wind in
-SimulationResult / Trajectory. Short runs; the C++ suite (test_flight_conditions.cpp) holds the
+SimulationResult / SimulationResult. Short runs; the C++ suite (test_flight_conditions.cpp) holds the
 statistics and the bit-for-bit pins."""
 
 import pickle
@@ -75,7 +75,7 @@ def test_seed_makes_noisy_windy_runs_reproducible_and_the_trajectory_carries_est
     np.testing.assert_array_equal(a.r_est, b.r_est)
     assert not np.array_equal(a.r, c.r)
     n = len(a.t)
-    traj = vf.Trajectory.from_result(a)
+    traj = a
     assert traj.r_est.shape == (n, 3) and traj.R_est.shape == (n, 3, 3)
     assert traj.v_est.shape == (n, 3) and traj.omega_est.shape == (n, 3) and traj.wind.shape == (n, 3)
     # the wind is the mean plus the turbulence seeded by sample_seed(seed, 2), sampled at the
@@ -85,14 +85,14 @@ def test_seed_makes_noisy_windy_runs_reproducible_and_the_trajectory_carries_est
     np.testing.assert_allclose(traj.wind, expected, rtol=0, atol=1e-15)
     # the estimate is near the truth (sub-millimetre mocap, a converged filter)
     assert np.abs(traj.r_est[n // 2 :] - traj.r[n // 2 :]).max() < 2e-3
-    back = vf.Trajectory.load_npz(traj.save_npz(tmp_path / "run.npz"))
+    back = vf.SimulationResult.load_npz(traj.save_npz(tmp_path / "run.npz"))
     np.testing.assert_array_equal(back.R_est, traj.R_est)
     np.testing.assert_array_equal(back.wind, traj.wind)
 
 
 def test_without_conditions_the_new_arrays_are_empty():
     res = vf.Simulator(P, CTRL, "pfl", None, sampled(t_final=0.01)).run(hover_x0())
-    traj = vf.Trajectory.from_result(res)
+    traj = res
     assert traj.r_est.shape == (0, 3) and traj.R_est.shape == (0, 3, 3) and traj.wind.shape == (0, 3)
     assert res.omega_est.shape == (0, 3) and res.v_est.shape == (0, 3)
 

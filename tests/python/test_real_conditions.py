@@ -56,7 +56,7 @@ def test_scenario_with_nothing_enabled_is_the_papers_simulator_run_bit_for_bit()
         sc.reference,
         sc.options.replace(t_final=1.0),
     )
-    plain = vf.Trajectory.from_result(sim.run(sc.x0, sc.b_hat0))
+    plain = sim.run(sc.x0, sc.b_hat0)
     for name in ("t", "r", "R", "v", "omega", "b_hat", "u", "xi"):
         np.testing.assert_array_equal(getattr(ours, name), getattr(plain, name), err_msg=name)
 

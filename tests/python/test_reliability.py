@@ -129,7 +129,7 @@ def test_lissajous_writes_each_run_as_it_finishes(tmp_path, monkeypatch):
     )
     assert status == 1
     for k_c in (0, 3):  # both runs were saved before the tables failed
-        traj = lissajous.Trajectory.load_npz(tmp_path / f"trajectory_kc{k_c}.npz")
+        traj = lissajous.SimulationResult.load_npz(tmp_path / f"trajectory_kc{k_c}.npz")
         assert traj.meta["k_c"] == k_c and traj.t[-1] == pytest.approx(0.2)
 
 

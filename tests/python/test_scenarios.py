@@ -292,7 +292,7 @@ def test_alpha_sweep_command_writes_figures_and_summary(tmp_path, capsys):
     assert [r["alpha"] for r in json.loads((tmp_path / "p" / "summary.json").read_text())] == [1.1]
     assert all("rk3_max_com_difference_m" in r for r in rows if "figures" not in r["reference"])
     assert (out / "trajectory_authors_focus.npz").exists()
-    assert vf.Trajectory.load_npz(out / "trajectory_authors_alpha3.npz").t[-1] == pytest.approx(1.0)
+    assert vf.SimulationResult.load_npz(out / "trajectory_authors_alpha3.npz").t[-1] == pytest.approx(1.0)
     out2 = tmp_path / "one"
     assert (
         main(["lissajous", "--scenario", "authors-logged", "--alpha", "5", "--out", str(out2), "--no-plots"])

@@ -22,7 +22,7 @@ def test_set_point_from_45_degrees_ends_upright_at_the_predicted_decay_rate():
     # (0.926 1/s for the RoboBee); with the printed (19) (no m) it would be 7.5e-5 1/s.
     c = vf.VcpController(P, vf.Gains.paper(0.0))
     sim = vf.Simulator(P, c, "pfl", vf.SetPoint([0, 0, 0.3]), vf.SimulationOptions(t_final=20.0))
-    tr = vf.Trajectory.from_result(sim.run(tilted()))
+    tr = sim.run(tilted())
     assert tr.success, tr.message
     tilt = np.degrees(tr.tilt)
     assert tilt[-1] < 0.01
@@ -33,7 +33,7 @@ def test_set_point_from_45_degrees_ends_upright_at_the_predicted_decay_rate():
     assert rate == pytest.approx(predicted, rel=0.10)
     # the adaptive controller ends upright too
     sim_a = vf.Simulator(P, c, "adaptive", vf.SetPoint([0, 0, 0.3]), vf.SimulationOptions(t_final=20.0))
-    tr_a = vf.Trajectory.from_result(sim_a.run(tilted()))
+    tr_a = sim_a.run(tilted())
     assert tr_a.success and np.degrees(tr_a.tilt[-1]) < 0.01
 
 
@@ -73,7 +73,7 @@ def test_outputs_stay_on_so3_and_b_hat_in_Ib(k_c):
 
 def test_sampled_10khz_stays_close_to_continuous():
     s = vf.PaperScenario.make(3.0)
-    cont = vf.Trajectory.from_result(s.run())
+    cont = s.run()
     sim = vf.Simulator(
         s.plant,
         vf.VcpController(s.plant, s.gains),
@@ -81,7 +81,7 @@ def test_sampled_10khz_stays_close_to_continuous():
         s.reference,
         vf.SimulationOptions(mode="sampled", sample_rate=1e4),
     )
-    samp = vf.Trajectory.from_result(sim.run(s.x0, s.b_hat0))
+    samp = sim.run(s.x0, s.b_hat0)
     assert samp.success, samp.message
     assert samp.stats["reinitialisations"] == 99999
     gap = np.linalg.norm(samp.eta1 - cont.eta1, axis=1)
@@ -121,7 +121,7 @@ def test_a_failed_run_keeps_its_trajectory():
     res = vf.Simulator(P, wrong, "pfl", s.reference).run(s.x0)
     assert not res.success
     assert res.message.startswith("the vehicle diverged at t = ")
-    tr = vf.Trajectory.from_result(res)
+    tr = res
     assert tr.t[-1] == res.t_end < 10.0
     assert np.all(np.isfinite(tr.r))
     # too much work: SUNDIALS' flag name
@@ -239,9 +239,9 @@ def test_runs_release_the_gil_and_are_thread_safe():
 
 def test_trajectory_npz_round_trip(tmp_path):
     s = vf.PaperScenario.make(0.0)
-    tr = vf.Trajectory.from_result(s.run(), meta={"k_c": 0.0, "note": "test"})
+    tr = s.run().with_meta({"k_c": 0.0, "note": "test"})
     path = tr.save_npz(tmp_path / "run.npz")
-    back = vf.Trajectory.load_npz(path)
+    back = vf.SimulationResult.load_npz(path)
     np.testing.assert_array_equal(back.R, tr.R)
     np.testing.assert_array_equal(back.b_hat, tr.b_hat)
     assert back.meta == tr.meta and back.success and back.stats["steps"] == tr.stats["steps"]

@@ -85,12 +85,14 @@ def test_stub_is_precise_about_arrays_and_references():
     )
     assert "reference: SetPoint | Lissajous | SampledReference | None = None" in stub
     assert "coordinates: TangentCoordinates = TangentCoordinates.vcp" in ANALYSIS_STUB.read_text()
-    # the only Any left: a plug-in controller (any object with a control method), __eq__'s other and
-    # the callable of the pickle protocol's __reduce__ (a functools.partial of the class)
+    # the only Any left: a plug-in controller (any object with a control method), __eq__'s other,
+    # the callable of the pickle protocol's __reduce__ (a functools.partial of the class) and the
+    # values of a result's free-form meta dict
     untyped = [line.strip() for line in stub.splitlines() if "typing.Any" in line]
     assert untyped and all(
         re.search(r"\b(controller: typing\.Any( = None)?|other: typing\.Any)[,)]", line)
         or line == "def __reduce__(self) -> tuple[typing.Any, tuple]:"
+        or line == "def meta(self) -> dict[str, typing.Any]:"
         for line in untyped
     ), (
         "arguments typed Any in the stub: take them as ArrayLike or ReferenceLike (python/bindings/convert.hpp) "

@@ -333,8 +333,8 @@ def test_cli_view_reports_missing_three_js_in_one_line(npz_files, tmp_path, caps
 
 
 def test_trajectory_roundtrip_is_what_the_viewer_reads(runs, tmp_path):
-    # Trajectory.save_npz -> load_run gives the same run as from_trajectory
+    # SimulationResult.save_npz -> load_run gives the same run as from_trajectory
     path = runs[0.0].save_npz(tmp_path / "r.npz")
-    a, b = viewer.load_run(path), viewer.ReplayRun.from_trajectory(vf.Trajectory.load_npz(path))
+    a, b = viewer.load_run(path), viewer.ReplayRun.from_trajectory(vf.SimulationResult.load_npz(path))
     np.testing.assert_array_equal(a.vcp, b.vcp)
     assert a.label == b.label == "k_c = 0"

@@ -16,6 +16,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <variant>
 #include <vector>
 
@@ -166,6 +167,24 @@ struct SolverStats {
   long projection_events = 0;     ///< continuous adaptive mode: restarts where b_hat reached a bound of I_b
   double last_step = 0.0;         ///< the last step size used [s]
   double wall_time = 0.0;         ///< [s]
+
+  /// The field list (fields.hpp): equality here; the bindings show the counters as a dict.
+  static constexpr auto fields() {
+    using S = SolverStats;
+    return std::make_tuple(field("steps", &S::steps, "internal steps"),
+                           field("rhs_evaluations", &S::rhs_evaluations, "right-hand-side evaluations"),
+                           field("error_test_failures", &S::error_test_failures, "error test failures"),
+                           field("nonlinear_iterations", &S::nonlinear_iterations, "nonlinear solver iterations"),
+                           field("nonlinear_convergence_failures", &S::nonlinear_convergence_failures,
+                                 "nonlinear solver convergence failures"),
+                           field("jacobian_evaluations", &S::jacobian_evaluations, "Jacobian evaluations (BDF only)"),
+                           field("reinitialisations", &S::reinitialisations, "re-initialisations (one per sample)"),
+                           field("projection_events", &S::projection_events,
+                                 "restarts where b_hat reached a bound of I_b (continuous adaptive mode)"),
+                           field("last_step", &S::last_step, "the last step size used [s]"),
+                           field("wall_time", &S::wall_time, "wall time of the run [s]"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(SolverStats)
 };
 
 /// How a run ended and what it cost; the part every kind of result shares.
@@ -178,34 +197,92 @@ struct RunStatus {
   SolverStats stats;
 };
 
+/// When an array of SimulationResult has rows: always (one per output), only when
+/// options.sensing is on (the estimate the controller used), only when options.wind is active.
+enum class ResultRows { Always, Sensing, Wind };
+
+/// One entry of SimulationResult::arrays(): the array's name (as Python sees it), the member,
+/// when it has rows, whether each row is a rotation (9 row-major entries, shown as 3 x 3), and
+/// its doc (shape and units).
+template <class S, class A>
+struct ResultArray {
+  const char* name;
+  A S::*member;
+  ResultRows rows;
+  bool rotation;
+  const char* doc;
+};
+template <class S, class A>
+constexpr ResultArray<S, A> result_array(const char* name, A S::*member, const char* doc,
+                                         ResultRows rows = ResultRows::Always, bool rotation = false) {
+  return {name, member, rows, rotation, doc};
+}
+
 /// A simulated trajectory as a struct of arrays: row i of every array is output i (row-major
 /// storage, so that a row is contiguous and NumPy sees each array without a copy). On failure
 /// (a CVODE error, or divergence past options.divergence_limit) the rows hold every output
 /// reached plus, last, the state where the run stopped. The recorder of Simulator::run sizes
 /// the arrays once and shrinks them at the end (no allocation per output).
+///
+/// The arrays are listed once, in arrays(): the recorder sizes them from the list, the bindings
+/// make their NumPy views and check hand-built results against it, the fuzz target checks
+/// their lengths (for_each_array).
 struct SimulationResult : RunStatus {
   template <int C>
   using Rows = Eigen::Matrix<double, Eigen::Dynamic, C, Eigen::RowMajor>;
   using RowsX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  Eigen::VectorXd t;               ///< (n) [s]
-  Rows<3> r;                       ///< (n x 3) CoM position [m]
-  Rows<3> v;                       ///< (n x 3) CoM velocity [m/s]
-  Rows<3> omega;                   ///< (n x 3) body angular velocity [rad/s]
-  Rows<9> R;                       ///< (n x 9) attitude, each row R row-major (an exact rotation)
-  Eigen::VectorXd b_hat;           ///< (n) drag estimate [N s/m] (the controller model's b_w for PFL; a plug-in's z(0))
-  RowsX z;                         ///< (n x m) the controller's internal state (b_hat alone for a VCP controller)
-  Rows<4> u;                       ///< (n x 4) input in effect (T [m/s^2], tau [N m])
-  Rows<3> phi, phi_dot, phi_ddot;  ///< (n x 3) reference at t [m, m/s, m/s^2]
-  Rows<6> xi;         ///< (n x 6) VCP error (eta1 - phi, eta2 - phi_dot) [m, m/s] (of Simulator::controller()'s VCP)
-  Eigen::VectorXd V;  ///< (n) Lyapunov function (23) with xi
-  Eigen::VectorXd quaternion_norm;  ///< (n) norm of the integrated quaternion before normalisation
-  /// The state estimate the controller used (held value at each output time); 0 rows when
-  /// options.sensing is off.
+  Eigen::VectorXd t;
+  Rows<3> r;
+  Rows<3> v;
+  Rows<3> omega;
+  Rows<9> R;
+  Eigen::VectorXd b_hat;
+  RowsX z;
+  Rows<4> u;
+  Rows<3> phi, phi_dot, phi_ddot;
+  Rows<6> xi;
+  Eigen::VectorXd V;
+  Eigen::VectorXd quaternion_norm;
   Rows<3> r_est, v_est, omega_est;
   Rows<9> R_est;
-  /// The wind velocity at the vehicle at each output time [m/s] (world frame: mean + gust(t) +
-  /// the held turbulence sample); 0 rows when options.wind is not active.
   Rows<3> wind;
+
+  /// The arrays, in the order Python lists them.
+  static constexpr auto arrays() {
+    using S = SimulationResult;
+    return std::make_tuple(
+        result_array("t", &S::t, "(n,) output time [s]"),
+        result_array("r", &S::r, "(n, 3) CoM position [m], inertial frame"),
+        result_array("R", &S::R, "(n, 3, 3) attitude, body to inertial (exact rotations)", ResultRows::Always, true),
+        result_array("v", &S::v, "(n, 3) CoM velocity [m/s], inertial frame"),
+        result_array("omega", &S::omega, "(n, 3) body angular velocity [rad/s]"),
+        result_array("b_hat", &S::b_hat,
+                     "(n,) drag estimate [N s/m] (the controller model's b_w for PFL; a plug-in's z[:, 0])"),
+        result_array("z", &S::z,
+                     "(n, m) the controller's internal state (b_hat alone for a VCP controller; the adaptive "
+                     "cascade's (d_1, d_2 [N m], a_z [m/s^2]))"),
+        result_array("u", &S::u, "(n, 4) input in effect (T [m/s^2], tau_1, tau_2, tau_3 [N m])"),
+        result_array("phi", &S::phi, "(n, 3) reference position [m]"),
+        result_array("phi_dot", &S::phi_dot, "(n, 3) reference velocity [m/s]"),
+        result_array("phi_ddot", &S::phi_ddot, "(n, 3) reference acceleration [m/s^2]"),
+        result_array("xi", &S::xi, "(n, 6) VCP error (eta1 - phi [m], eta2 - phi_dot [m/s])"),
+        result_array("V", &S::V, "(n,) Lyapunov function (23) of xi"),
+        result_array("quaternion_norm", &S::quaternion_norm,
+                     "(n,) norm of the integrated quaternion before normalisation"),
+        result_array("r_est", &S::r_est, "(n, 3) position the controller used [m] (held value; (0, 3) without sensing)",
+                     ResultRows::Sensing),
+        result_array("R_est", &S::R_est, "(n, 3, 3) attitude the controller used ((0, 3, 3) without sensing)",
+                     ResultRows::Sensing, true),
+        result_array("v_est", &S::v_est, "(n, 3) velocity the controller used [m/s] ((0, 3) without sensing)",
+                     ResultRows::Sensing),
+        result_array("omega_est", &S::omega_est,
+                     "(n, 3) body angular velocity the controller used [rad/s] ((0, 3) without sensing)",
+                     ResultRows::Sensing),
+        result_array("wind", &S::wind,
+                     "(n, 3) wind velocity at the vehicle [m/s], world frame (mean + gust + the held turbulence "
+                     "sample; (0, 3) without wind)",
+                     ResultRows::Wind));
+  }
 
   /// n, the number of outputs.
   std::size_t size() const { return static_cast<std::size_t>(t.size()); }
@@ -220,7 +297,18 @@ struct SimulationResult : RunStatus {
   /// Output i's VCP error and wind (the rows as column vectors).
   Vec6 xi_at(std::size_t i) const { return xi.row(static_cast<Eigen::Index>(i)).transpose(); }
   Vec3 wind_at(std::size_t i) const { return wind.row(static_cast<Eigen::Index>(i)).transpose(); }
+  /// Throws InvalidArgument naming the array (as `name.array`) when an array's length is not
+  /// n (or 0 for the sensing and wind arrays), z has no column, or a time is not finite and
+  /// increasing: what a result built by hand (from saved arrays) must satisfy.
+  void validate(const char* name = "result") const;
 };
+
+/// Calls f(entry, array) for each array of a SimulationResult (const or not), in the order of
+/// SimulationResult::arrays().
+template <class Result, class F>
+void for_each_array(Result& result, F&& f) {
+  std::apply([&](const auto&... entry) { (f(entry, result.*(entry.member)), ...); }, SimulationResult::arrays());
+}
 
 /// What the batch runner needs of a run, gathered on the fly by Simulator::run_digest's
 /// streaming summariser instead of recording every output: the extremes and the final output.

@@ -7,6 +7,8 @@ from __future__ import annotations
 import collections.abc
 import numpy
 import numpy.typing
+import os
+import pathlib
 import typing
 from . import analysis
 class NoStabilizingSolutionError(ValueError):
@@ -1787,41 +1789,98 @@ class SimulationOptions:
         """
 class SimulationResult:
     """
-    A simulated trajectory (one row per output time) and how the run ended.
-    On failure the arrays hold every output reached and, last, the state where CVODE stopped.
+    A simulated run: one row per output time, every array in SI units and a read-only NumPy view of the
+    C++ storage (no copy), how the run ended, the solver's counters, and a free-form ``meta`` dict.
+    On failure the arrays hold every output reached and, last, the state where the run stopped.
+    Save with save_npz, load with SimulationResult.load_npz; build from arrays with from_arrays.
     """
+    @staticmethod
+    def array_names() -> list[str]:
+        """
+        The names of the per-output arrays, in order: t, r, R, v, omega, b_hat, z, u, phi, phi_dot, phi_ddot, xi, V, quaternion_norm, r_est, R_est, v_est, omega_est, wind.
+        """
+    @staticmethod
+    def from_arrays(arrays: dict, *, success: bool = True, message: str = '', flag_name: str = '', t_end: typing.SupportsFloat | typing.SupportsIndex | None = None, stats: dict | None = None, meta: dict | None = None) -> SimulationResult:
+        """
+        A result from arrays (a dict name -> array-like; the names of array_names()), copied and checked:
+        't' and every array that a run always records are required, each with one row per time; z
+        defaults to b_hat as one column, the sensing and wind arrays to none. t_end defaults to the last
+        time; stats is a dict of solver counters (the keys of a run's stats).
+        """
+    @staticmethod
+    def load_npz(path: os.PathLike | str | bytes) -> SimulationResult:
+        """
+        Load a file written by save_npz (files from before the sensing and wind arrays, or without z, load
+        with those defaulted as in from_arrays).
+        """
+    def __getstate__(self) -> tuple[dict, bool, str, str, int, float, dict, dict]:
+        ...
     def __len__(self) -> int:
         ...
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    def at(self, time: typing.SupportsFloat | typing.SupportsIndex, name: str) -> numpy.ndarray:
+        """
+        The array `name` linearly interpolated at `time` [s] (within [t[0], t[-1]]).
+        """
+    def save_npz(self, path: os.PathLike | str | bytes) -> pathlib.Path:
+        """
+        Save to a compressed .npz: every array, and a JSON string 'info' (success, message, flag_name, t_end,
+        stats, meta, units). Returns the path.
+        """
+    def with_meta(self, meta: dict) -> SimulationResult:
+        """
+        Sets meta to a copy of `meta` and returns this result (not a copy of it).
+        """
     @property
     def R(self) -> numpy.ndarray:
         """
-        (n, 3, 3) attitude (exact rotations) (a read-only view)
+        (n, 3, 3) attitude, body to inertial (exact rotations) (a read-only view)
         """
     @property
     def R_est(self) -> numpy.ndarray:
         """
-        (n, 3, 3) attitude the controller used ((0, 3, 3) when sensing is off) (a read-only view)
+        (n, 3, 3) attitude the controller used ((0, 3, 3) without sensing) (a read-only view)
         """
     @property
     def V(self) -> numpy.ndarray:
         """
-        (n,) Lyapunov function (23) (a read-only view)
+        (n,) Lyapunov function (23) of xi (a read-only view)
         """
     @property
     def b_hat(self) -> numpy.ndarray:
         """
-        (n,) [N s/m] (a read-only view)
+        (n,) drag estimate [N s/m] (the controller model's b_w for PFL; a plug-in's z[:, 0]) (a read-only view)
+        """
+    @property
+    def eta1(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 3]"]:
+        """
+        (n, 3) VCP position eta1 = phi + xi[:, :3] [m] (a new array)
         """
     @property
     def flag(self) -> int:
-        ...
+        """
+        SUNDIALS' return flag (0 on success)
+        """
     @property
     def flag_name(self) -> str:
-        ...
+        """
+        SUNDIALS' return flag name (e.g. CV_TOO_MUCH_WORK) on failure
+        """
     @property
     def message(self) -> str:
+        """
+        '' on success, else what went wrong, with the time
+        """
+    @property
+    def meta(self) -> dict[str, typing.Any]:
+        """
+        free-form description of the run (parameters, gains, scenario): a dict, saved with the result
+        """
+    @meta.setter
+    def meta(self, arg1: dict) -> None:
         ...
     @property
     def omega(self) -> numpy.ndarray:
@@ -1831,22 +1890,22 @@ class SimulationResult:
     @property
     def omega_est(self) -> numpy.ndarray:
         """
-        (n, 3) body angular velocity the controller used [rad/s] ((0, 3) when sensing is off) (a read-only view)
+        (n, 3) body angular velocity the controller used [rad/s] ((0, 3) without sensing) (a read-only view)
         """
     @property
     def phi(self) -> numpy.ndarray:
         """
-        (n, 3) reference [m] (a read-only view)
+        (n, 3) reference position [m] (a read-only view)
         """
     @property
     def phi_ddot(self) -> numpy.ndarray:
         """
-        (n, 3) [m/s^2] (a read-only view)
+        (n, 3) reference acceleration [m/s^2] (a read-only view)
         """
     @property
     def phi_dot(self) -> numpy.ndarray:
         """
-        (n, 3) [m/s] (a read-only view)
+        (n, 3) reference velocity [m/s] (a read-only view)
         """
     @property
     def quaternion_norm(self) -> numpy.ndarray:
@@ -1856,17 +1915,17 @@ class SimulationResult:
     @property
     def r(self) -> numpy.ndarray:
         """
-        (n, 3) CoM position [m] (a read-only view)
+        (n, 3) CoM position [m], inertial frame (a read-only view)
         """
     @property
     def r_est(self) -> numpy.ndarray:
         """
-        (n, 3) position the controller used [m] (held value; (0, 3) when sensing is off) (a read-only view)
+        (n, 3) position the controller used [m] (held value; (0, 3) without sensing) (a read-only view)
         """
     @property
     def stats(self) -> dict[str, float]:
         """
-        CVODE's counters and the wall time [s]
+        the solver's counters and the wall time [s] (a new dict)
         """
     @property
     def success(self) -> bool:
@@ -1874,41 +1933,52 @@ class SimulationResult:
     @property
     def t(self) -> numpy.ndarray:
         """
-        (n,) [s] (a read-only view)
+        (n,) output time [s] (a read-only view)
         """
     @property
     def t_end(self) -> float:
-        ...
+        """
+        the time reached [s] (the last output's)
+        """
+    @property
+    def tilt(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (n,) angle between the body z axis and the world z axis [rad] (a new array)
+        """
+    @property
+    def tracking_error(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (n,) |xi1| = |eta1 - phi| [m] (a new array)
+        """
     @property
     def u(self) -> numpy.ndarray:
         """
-        (n, 4) input (T [m/s^2], tau [N m]) (a read-only view)
+        (n, 4) input in effect (T [m/s^2], tau_1, tau_2, tau_3 [N m]) (a read-only view)
         """
     @property
     def v(self) -> numpy.ndarray:
         """
-        (n, 3) CoM velocity [m/s] (a read-only view)
+        (n, 3) CoM velocity [m/s], inertial frame (a read-only view)
         """
     @property
     def v_est(self) -> numpy.ndarray:
         """
-        (n, 3) velocity the controller used [m/s] ((0, 3) when sensing is off) (a read-only view)
+        (n, 3) velocity the controller used [m/s] ((0, 3) without sensing) (a read-only view)
         """
     @property
     def wind(self) -> numpy.ndarray:
         """
-        (n, 3) wind velocity at the vehicle [m/s], world frame ((0, 3) when options.wind is not active) (a read-only view)
+        (n, 3) wind velocity at the vehicle [m/s], world frame (mean + gust + the held turbulence sample; (0, 3) without wind) (a read-only view)
         """
     @property
     def xi(self) -> numpy.ndarray:
         """
-        (n, 6) VCP error (eta1 - phi, eta2 - phi_dot) (a read-only view)
+        (n, 6) VCP error (eta1 - phi [m], eta2 - phi_dot [m/s]) (a read-only view)
         """
     @property
     def z(self) -> numpy.ndarray:
         """
-        (n, m) the controller's internal state (b_hat alone for a VCP controller; the adaptive cascade's
-        (d_1, d_2 [N m], a_z [m/s^2])) (a read-only view)
+        (n, m) the controller's internal state (b_hat alone for a VCP controller; the adaptive cascade's (d_1, d_2 [N m], a_z [m/s^2])) (a read-only view)
         """
 class Simulator:
     """

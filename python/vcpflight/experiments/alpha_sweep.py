@@ -32,8 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from .._core import Lissajous, Scenario, SimulationOptions, Simulator, State
-from ..results import Trajectory
+from .._core import Lissajous, Scenario, SimulationOptions, SimulationResult, Simulator, State
 
 __all__ = [
     "AUTHORS_ALPHAS",
@@ -97,7 +96,7 @@ def sweep_scenario(alpha: float, reference: str = "authors", r_d: float | None =
     return s
 
 
-def rk3_fixed_step(sim: Simulator, x0: State, b_hat0: float, h: float, t_final: float) -> Trajectory:
+def rk3_fixed_step(sim: Simulator, x0: State, b_hat0: float, h: float, t_final: float) -> SimulationResult:
     """Integrate ``sim``'s continuous closed loop with Kutta's third-order method, fixed step h.
 
     The tableau is that of Drake's ``RungeKutta3Integrator`` (used in fixed-step mode by the
@@ -114,7 +113,7 @@ def rk3_fixed_step(sim: Simulator, x0: State, b_hat0: float, h: float, t_final: 
 
     Returns
     -------
-    A Trajectory sampled at 0, h, ..., t_final (``stats`` holds the number of steps and of
+    A SimulationResult sampled at 0, h, ..., t_final (``stats`` holds the number of steps and of
     right-hand-side evaluations). If the solution diverges (a non-finite value, or |r|, |v|
     or |omega| reaching ``sim.options.divergence_limit``) it stops there, with ``success``
     False and a message.
@@ -145,14 +144,13 @@ def rk3_fixed_step(sim: Simulator, x0: State, b_hat0: float, h: float, t_final: 
             break
         ys[k + 1] = y
     t = np.arange(steps + 1) * h
-    traj = _trajectory_from_states(sim, t, ys[: steps + 1], {"steps": steps, "rhs_evaluations": 3 * steps})
-    traj.success, traj.message = not message, message
-    return traj
+    stats = {"steps": steps, "rhs_evaluations": 3 * steps}
+    return _result_from_states(sim, t, ys[: steps + 1], stats, message)
 
 
-def _trajectory_from_states(
-    sim: Simulator, t: np.ndarray, ys: np.ndarray, stats: dict[str, Any]
-) -> Trajectory:
+def _result_from_states(
+    sim: Simulator, t: np.ndarray, ys: np.ndarray, stats: dict[str, Any], message: str
+) -> SimulationResult:
     n = len(t)
     arrays: dict[str, np.ndarray] = {
         "r": np.empty((n, 3)),
@@ -183,7 +181,8 @@ def _trajectory_from_states(
         eta1 = np.asarray(x.r) + gamma_l * R[:, 2]
         eta2 = np.asarray(x.v) + gamma_l * R @ np.cross(omega, e3)
         arrays["xi"][i] = np.concatenate([eta1 - ref.phi, eta2 - ref.phi_dot])
-    return Trajectory(t=np.asarray(t, dtype=float), **arrays, success=True, t_end=float(t[-1]), stats=stats)
+    arrays["t"] = np.asarray(t, dtype=float)
+    return SimulationResult.from_arrays(arrays, success=not message, message=message, stats=stats)
 
 
 def run_alpha_sweep(
@@ -192,8 +191,8 @@ def run_alpha_sweep(
     integrator: str = "cvode",
     t_final: float | None = None,
     r_d: float | None = None,
-) -> dict[float, Trajectory]:
-    """Simulate the authors' scenario for each alpha; returns {alpha: Trajectory}.
+) -> dict[float, SimulationResult]:
+    """Simulate the authors' scenario for each alpha; returns {alpha: SimulationResult}.
 
     Parameters
     ----------
@@ -208,7 +207,7 @@ def run_alpha_sweep(
         raise ValueError(f"integrator must be one of ['cvode', 'rk3'], got {integrator!r}")
     if len(alphas) == 0:
         raise ValueError("alphas must hold at least one value, got none")
-    out: dict[float, Trajectory] = {}
+    out: dict[float, SimulationResult] = {}
     for alpha in alphas:
         s = sweep_scenario(float(alpha), reference, r_d)
         if t_final is not None:  # the scenario's other options are SimulationOptions' defaults
@@ -229,7 +228,7 @@ def run_alpha_sweep(
             "options": repr(s.options),
         }
         if integrator == "cvode":
-            traj = Trajectory.from_result(s.run(), meta)
+            traj = s.run().with_meta(meta)
         else:
             traj = rk3_fixed_step(s.simulator(), s.x0, s.b_hat0, 0.01, s.options.t_final)
             traj.meta = meta
@@ -237,7 +236,7 @@ def run_alpha_sweep(
     return out
 
 
-def summarize_sweep_run(traj: Trajectory, settle_time: float = 2.0) -> dict[str, Any]:
+def summarize_sweep_run(traj: SimulationResult, settle_time: float = 2.0) -> dict[str, Any]:
     """The numbers of one sweep run (SI units unless the key says otherwise).
 
     ``*_after_2s`` values are over t >= ``settle_time`` (default 2 s, after the start from a
@@ -275,7 +274,7 @@ def summarize_sweep_run(traj: Trajectory, settle_time: float = 2.0) -> dict[str,
     }
 
 
-def _difference(a: Trajectory, b: Trajectory) -> dict[str, float]:
+def _difference(a: SimulationResult, b: SimulationResult) -> dict[str, float]:
     """Largest differences between two runs on the same time grid."""
     if a.t.shape != b.t.shape or np.max(np.abs(a.t - b.t)) > 1e-9:
         raise ValueError("the two runs must share their output times")
@@ -288,24 +287,24 @@ def _difference(a: Trajectory, b: Trajectory) -> dict[str, float]:
 
 
 def write_alpha_sweep_outputs(
-    results: Mapping[str, Mapping[float, Trajectory]],
+    results: Mapping[str, Mapping[float, SimulationResult]],
     out_dir: str | Path,
     plots: bool = True,
-    rk3: Mapping[str, Mapping[float, Trajectory]] | None = None,
-    focus: Mapping[str, Trajectory] | None = None,
+    rk3: Mapping[str, Mapping[float, SimulationResult]] | None = None,
+    focus: Mapping[str, SimulationResult] | None = None,
 ) -> dict[str, Path]:
     """Write the sweep's summary, trajectories and figures to ``out_dir``; returns {name: path}.
 
     Parameters
     ----------
-    results : {reference: {alpha: Trajectory}} from :func:`run_alpha_sweep` (CVODE).
+    results : {reference: {alpha: SimulationResult}} from :func:`run_alpha_sweep` (CVODE).
     out_dir : folder (created).
     plots : write the figures (PNG and PDF): ``alpha_sweep_com_<reference>`` (CoM x(t), y(t)
         for every alpha), ``alpha_sweep_attitude_<reference>`` and ``alpha_sweep_inputs_<reference>``
         (roll/pitch/yaw and u of the ``focus`` run, or of alpha = 3, or the first alpha).
-    rk3 : optional {reference: {alpha: Trajectory}} of fixed-step RK3 runs of the same
+    rk3 : optional {reference: {alpha: SimulationResult}} of fixed-step RK3 runs of the same
         scenarios; the summary then gives their largest difference from CVODE.
-    focus : optional {reference: Trajectory} for the attitude and input figures (the authors
+    focus : optional {reference: SimulationResult} for the attitude and input figures (the authors
         plotted alpha = 3 with r_d = 0.1 m there); saved as ``trajectory_<reference>_focus.npz``.
     """
     out = Path(out_dir)
@@ -342,7 +341,10 @@ def write_alpha_sweep_outputs(
 
 
 def alpha_sweep_figures(
-    runs: Mapping[float, Trajectory], out_dir: str | Path, name: str, focus: Trajectory | None = None
+    runs: Mapping[float, SimulationResult],
+    out_dir: str | Path,
+    name: str,
+    focus: SimulationResult | None = None,
 ) -> dict[str, Path]:
     """The authors' plots for one reference: CoM x(t), y(t) for every alpha; roll, pitch,
     yaw and the inputs (T [m/s^2], tau [uN m]) of ``focus`` (default: alpha = 3, or the
@@ -412,9 +414,9 @@ def alpha_sweep_study(
     r_d = 0.1 m, if 3 is swept) and, if ``rk3``, the same runs with the fixed 0.01 s RK3
     step, whose largest differences from CVODE go into the summary (``rk3_*`` keys).
     """
-    results: dict[str, dict[float, Trajectory]] = {}
-    fixed: dict[str, dict[float, Trajectory]] = {}
-    focus: dict[str, Trajectory] = {}
+    results: dict[str, dict[float, SimulationResult]] = {}
+    fixed: dict[str, dict[float, SimulationResult]] = {}
+    focus: dict[str, SimulationResult] = {}
     for ref_name in references:
         results[ref_name] = run_alpha_sweep(alphas, ref_name, "cvode", t_final)
         if rk3:

@@ -1,7 +1,7 @@
 """The paper's section 7.2 experiment: VCP tracking of a Lissajous curve, Fig. 2.
 
 :func:`run_lissajous` simulates the scenario for each k_c (the paper: 0 and 3) and returns
-one :class:`~vcpflight.results.Trajectory` per k_c; :func:`summarize` computes the numbers a
+one :class:`~vcpflight.SimulationResult` per k_c; :func:`summarize` computes the numbers a
 reader needs to judge a run; :func:`write_lissajous_outputs` writes the figures, the summary
 table (JSON and CSV) and the trajectories (``.npz``) to a folder.
 
@@ -28,6 +28,7 @@ from .._core import (
     Lissajous,
     Scenario,
     SimulationOptions,
+    SimulationResult,
     Simulator,
     State,
     VcpController,
@@ -35,7 +36,6 @@ from .._core import (
     axis_angle,
     settle_time,
 )
-from ..results import Trajectory
 
 __all__ = [
     "LissajousConfig",
@@ -165,9 +165,9 @@ class LissajousConfig:
 
 
 def run_lissajous(
-    config: LissajousConfig | None = None, on_result: Callable[[float, Trajectory], Any] | None = None
-) -> dict[float, Trajectory]:
-    """Simulate the scenario for each k_c of ``config``; returns {k_c: Trajectory}.
+    config: LissajousConfig | None = None, on_result: Callable[[float, SimulationResult], Any] | None = None
+) -> dict[float, SimulationResult]:
+    """Simulate the scenario for each k_c of ``config``; returns {k_c: SimulationResult}.
 
     A run that fails (integrator failure, divergence) is returned like the others, with
     ``success`` False and what it computed up to the failure. ``on_result(k_c, trajectory)`` is
@@ -176,7 +176,7 @@ def run_lissajous(
     """
     config = config or LissajousConfig()
     plant = config.plant_params()
-    out: dict[float, Trajectory] = {}
+    out: dict[float, SimulationResult] = {}
     for k_c in config.k_c_values:
         gains = config.gains(float(k_c))
         controller = VcpController(plant, gains)
@@ -197,7 +197,7 @@ def run_lissajous(
             "reference": repr(config.reference()),
             "options": repr(config.options()),
         }
-        out[float(k_c)] = Trajectory.from_result(res, meta)
+        out[float(k_c)] = res.with_meta(meta)
         if on_result is not None:
             on_result(float(k_c), out[float(k_c)])
     return out
@@ -208,7 +208,7 @@ def trajectory_file_name(k_c: float) -> str:
     return f"trajectory_kc{k_c:g}.npz"
 
 
-def save_trajectory(out_dir: str | Path, k_c: float, traj: Trajectory) -> Path:
+def save_trajectory(out_dir: str | Path, k_c: float, traj: SimulationResult) -> Path:
     """Write one run to ``out_dir/trajectory_kc<k_c>.npz``, atomically (complete or absent)."""
     from .checkpoint import atomic_output
 
@@ -218,12 +218,12 @@ def save_trajectory(out_dir: str | Path, k_c: float, traj: Trajectory) -> Path:
     return path
 
 
-def _window_max(traj: Trajectory, values: np.ndarray, start: float) -> float:
+def _window_max(traj: SimulationResult, values: np.ndarray, start: float) -> float:
     sel = traj.t >= start
     return float(np.max(values[sel])) if np.any(sel) else float("nan")
 
 
-def summarize(traj: Trajectory) -> dict[str, Any]:
+def summarize(traj: SimulationResult) -> dict[str, Any]:
     """The numbers a reader needs to judge one run (SI units unless the key says otherwise).
 
     ``ultimate_tracking_error_m`` is the largest |xi1| over the last 2 s of the run (the last
@@ -286,7 +286,7 @@ def format_summary(rows: Sequence[dict[str, Any]]) -> str:
 
 
 def write_lissajous_outputs(
-    results: dict[float, Trajectory],
+    results: dict[float, SimulationResult],
     config: LissajousConfig,
     out_dir: str | Path,
     plots: bool = True,

@@ -61,7 +61,7 @@ from typing import Any
 import numpy as np
 
 from .. import _core as vf
-from ..results import Trajectory
+from .._core import SimulationResult
 from .checkpoint import atomic_write_text, pack_record, run_chunked, unpack_record
 
 __all__ = [
@@ -419,20 +419,20 @@ class ConditionsScenario:
         )
 
     # --- running -------------------------------------------------------------------------------
-    def run(self, seed: int = 0, simulator: Any = None) -> Trajectory:
+    def run(self, seed: int = 0, simulator: Any = None) -> SimulationResult:
         """One run; ``seed`` decides the sensor noise and turbulence (``Simulator.run(..., seed)``)."""
         sim = self.simulator() if simulator is None else simulator
         sc = self.paper()
         result = sim.run(sc.x0, sc.b_hat0, seed) if self.stochastic else sim.run(sc.x0, sc.b_hat0)
-        return Trajectory.from_result(result, meta={"scenario": self.config(), "seed": int(seed)})
+        return result.with_meta({"scenario": self.config(), "seed": int(seed)})
 
-    def vcp_error(self, run: Trajectory) -> np.ndarray:
+    def vcp_error(self, run: SimulationResult) -> np.ndarray:
         """(n,) |eta1(x) - phi| [m] of the true state, eta1 = r + (1 + alpha) l R e3 (Eq. (9))."""
         sc = self.paper()
         gamma_l = (1.0 + sc.gains.alpha) * sc.plant.l
         return np.linalg.norm(run.r + gamma_l * run.R[:, :, 2] - run.phi, axis=1)
 
-    def metrics(self, run: Trajectory) -> dict[str, Any]:
+    def metrics(self, run: SimulationResult) -> dict[str, Any]:
         """The metrics of one run on the true state (module docstring); JSON-ready floats and bools."""
         sc = self.paper()
         gamma_l = (1.0 + sc.gains.alpha) * sc.plant.l
@@ -493,14 +493,14 @@ def _threads(threads: int | None) -> int:
 
 def run_cell(
     scenario: ConditionsScenario, seeds: Sequence[int], threads: int | None = None, keep: int = 0
-) -> tuple[list[dict[str, Any]], list[Trajectory]]:
+) -> tuple[list[dict[str, Any]], list[SimulationResult]]:
     """The metrics of ``scenario`` for each seed (one Simulator, runs on a thread pool: Simulator.run
     releases the GIL); a deterministic scenario runs once (its seed does not matter). Returns the
     rows and the first ``keep`` trajectories."""
     sim = scenario.simulator()
     seeds = list(seeds) if scenario.stochastic else list(seeds)[:1]
 
-    def one(seed: int) -> tuple[dict[str, Any], Trajectory]:
+    def one(seed: int) -> tuple[dict[str, Any], SimulationResult]:
         traj = scenario.run(seed, sim)
         return scenario.metrics(traj), traj
 

@@ -3,7 +3,7 @@
 :func:`write_replay` writes one self-contained HTML page (three.js inlined from Debian's
 ``libjs-three``) that opens from ``file://``; :func:`show` puts the same page inline in a
 Jupyter notebook; :func:`write_video` renders an MP4 or GIF with matplotlib and ffmpeg. Runs
-come from ``.npz`` files (:func:`load_run`), :class:`vcpflight.Trajectory` objects or
+come from ``.npz`` files (:func:`load_run`), :class:`vcpflight.SimulationResult` objects or
 :class:`ReplayRun` objects; long runs are thinned to a frame budget (:func:`decimate`).
 """
 

@@ -1,6 +1,6 @@
 """The runs a replay shows: a small loader for saved runs, and decimation to a frame budget.
 
-A run file is a NumPy ``.npz``. :meth:`vcpflight.Trajectory.save_npz` writes one; any other
+A run file is a NumPy ``.npz``. :meth:`vcpflight.SimulationResult.save_npz` writes one; any other
 study's file is accepted as long as it carries
 
 ================  ==========  =====================================================================
@@ -134,7 +134,7 @@ class ReplayRun:
 
     @classmethod
     def from_trajectory(cls, traj: Any, label: str | None = None) -> ReplayRun:
-        """A run from a :class:`vcpflight.Trajectory` (its ``meta`` gives alpha, l and b_w)."""
+        """A run from a :class:`vcpflight.SimulationResult` (its ``meta`` gives alpha, l and b_w)."""
         arrays = {name: getattr(traj, name) for name in ("t", "r", "R", "phi", "u", "b_hat", "xi")}
         return _from_arrays(arrays, dict(traj.meta), label)
 

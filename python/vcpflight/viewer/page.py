@@ -80,7 +80,7 @@ def find_three_js() -> tuple[Path, Path]:
 
 
 def as_runs(runs: RunLike | Sequence[RunLike], labels: Sequence[str] | None = None) -> list[ReplayRun]:
-    """Runs from paths (``.npz``), :class:`ReplayRun` s or :class:`vcpflight.Trajectory` s."""
+    """Runs from paths (``.npz``), :class:`ReplayRun` s or :class:`vcpflight.SimulationResult` s."""
     if isinstance(runs, (str, Path, ReplayRun)) or hasattr(runs, "save_npz"):
         runs = [runs]
     runs = list(runs)
@@ -99,7 +99,7 @@ def as_runs(runs: RunLike | Sequence[RunLike], labels: Sequence[str] | None = No
             out.append(ReplayRun.from_trajectory(run, label))
         else:
             raise ValueError(
-                f"runs[{i}] must be a path, a ReplayRun or a Trajectory, got {type(run).__name__}"
+                f"runs[{i}] must be a path, a ReplayRun or a SimulationResult, got {type(run).__name__}"
             )
     return out
 
@@ -148,7 +148,7 @@ def replay_html(
 
     Parameters
     ----------
-    runs : one or several runs (``.npz`` paths, :class:`ReplayRun`, :class:`vcpflight.Trajectory`).
+    runs : one or several runs (``.npz`` paths, :class:`ReplayRun`, :class:`vcpflight.SimulationResult`).
     labels : legend texts, one per run (default: from each run's metadata).
     title : the page title.
     max_frames, max_rate : the frame budget per run, see :func:`vcpflight.viewer.decimate`.

@@ -63,7 +63,7 @@ def write_video(
 
     Parameters
     ----------
-    runs : one or several runs (``.npz`` paths, :class:`ReplayRun`, :class:`vcpflight.Trajectory`),
+    runs : one or several runs (``.npz`` paths, :class:`ReplayRun`, :class:`vcpflight.SimulationResult`),
         overlaid in one scene.
     path : the output file; its suffix (``.mp4`` or ``.gif``) picks the format.
     speed : simulated seconds per second of video (0.25: four times slower than real time).

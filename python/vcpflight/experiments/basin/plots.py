@@ -25,8 +25,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..._core import SimulationResult
 from ...plots import DOUBLE, SINGLE, STYLE, save
-from ...results import Trajectory
 
 __all__ = [
     "basin_figures",
@@ -171,8 +171,8 @@ def outcome_sphere(table: np.ndarray, title: str = ""):
         return fig
 
 
-def slow_cases(trajs: Mapping[str, Trajectory], escape_rate: float | None = None, title: str = ""):
-    """Runs ({label: Trajectory}, e.g. the slowest from basin.replay): the tilt, the angular
+def slow_cases(trajs: Mapping[str, SimulationResult], escape_rate: float | None = None, title: str = ""):
+    """Runs ({label: SimulationResult}, e.g. the slowest from basin.replay): the tilt, the angular
     distance from the inverted attitude on a log scale (with escape_rate lambda [1/s], the unstable
     eigenvalue of (29), the line delta0 exp(lambda t) from each run that starts within 10 deg of the
     inverted attitude), and the estimate b_hat / b_w (constant 1 for PFL)."""

@@ -7,8 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from ..._core import SetPoint, Simulator, State
-from ...results import Trajectory
+from ..._core import SetPoint, SimulationResult, Simulator, State
 from .config import BasinConfig
 
 __all__ = ["replay", "simulate"]
@@ -21,7 +20,7 @@ def simulate(
     output_dt: float | None = None,
     t_final: float | None = None,
     meta: dict[str, Any] | None = None,
-) -> Trajectory:
+) -> SimulationResult:
     """One run of the study's closed loop from x0 (b_hat0 None: the study's b_hat(0)), with full
     output every ``output_dt`` [s] (default the study's) up to ``t_final`` (default the study's)."""
     runner = config.runner()
@@ -42,13 +41,13 @@ def simulate(
         "I_b": list(runner.gains.I_b),
         **(meta or {}),
     }
-    return Trajectory.from_result(sim.run(x0, b_hat0), info)
+    return sim.run(x0, b_hat0).with_meta(info)
 
 
 def replay(
     config: BasinConfig, index: int, output_dt: float | None = None, t_final: float | None = None
-) -> Trajectory:
-    """Sample ``index`` of the study simulated again with full output, as a Trajectory.
+) -> SimulationResult:
+    """Sample ``index`` of the study simulated again with full output, as a SimulationResult.
 
     With the study's output spacing (``output_dt`` None) and duration this is the very run the
     table summarises, step for step. Another spacing gives an equally accurate but not

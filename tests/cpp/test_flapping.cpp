@@ -112,7 +112,7 @@ TEST(Flapping, HoverAmplitudeBalancesTheWeightOfTheRoboBeePreset) {
   Drive d;
   d.amplitude = hover_amplitude(p);
   EXPECT_NEAR(cycle_average(p, d).force.z(), p.body.m * p.body.g, 1e-9 * p.body.m * p.body.g);
-  EXPECT_NEAR(d.amplitude, 1.4922, 1e-3);  // 85.5 deg peak to peak (README)
+  EXPECT_NEAR(d.amplitude, 1.4922, 1e-3);  // 85.5 deg peak to peak (docs/flapping.md)
   // The midpoint rule in time has converged at 240 samples.
   EXPECT_NEAR(cycle_average(p, d, Vec3::Zero(), Vec3::Zero(), 960).force.z(), p.body.m * p.body.g,
               1e-6 * p.body.m * p.body.g);
@@ -122,7 +122,7 @@ TEST(Flapping, IdentifiedDragIsReproducibleAndHasTheLeverOfEq5) {
   const FlappingParams p = FlappingParams::robobee();
   const DragIdentification a = identify_drag(p), b = identify_drag(p);
   EXPECT_EQ(a.b_w, b.b_w);
-  EXPECT_NEAR(a.b_w, 1.770e-4, 0.002e-4);  // README: 0.89 x the paper's 2e-4 N s/m
+  EXPECT_NEAR(a.b_w, 1.770e-4, 0.002e-4);  // docs/flapping.md: 0.89 x the paper's 2e-4 N s/m
   EXPECT_NEAR(a.b_x, 2.853e-4, 0.002e-4);
   EXPECT_NEAR(a.b_y, 0.688e-4, 0.002e-4);
   // (5): F = -b (v + R (omega x l e3)) says a body rate acts as a velocity l omega: the
@@ -291,7 +291,7 @@ TEST(Flapping, PerStrokeClosedLoopApproachesTheAveragedOneAsOneOverF) {
 namespace vcpflight {
 namespace {
 
-// The README's finding at the RoboBee preset's 120 Hz: from a 45 deg roll (the body swings in
+// docs/flapping.md's finding at the RoboBee preset's 120 Hz: from a 45 deg roll (the body swings in
 // the y-z plane, where the plant's drag is b_y ~ 0.39 x the lateral mean b_w) PFL with the mean
 // b_w does not bring the VCP back within 1 cm in 5 s, PFL with b_w = b_y does.
 double roll_hover_error(double model_b_w) {

@@ -114,7 +114,7 @@ def test_carex_2_5_at_d_0_the_boundary_case_is_solved_to_rounding_like_scipy():
     # arithmetic; but the Hamiltonian's eigenvalues +-i are double (a Jordan block), which rounding
     # splits by ~sqrt(eps) = 6e-9 off the axis, farther than the solver's 1e-10 ||H|| test. Like
     # SciPy it returns X to ~1e-7, with closed-loop eigenvalues within 1e-7 of the axis (a finding,
-    # stated in the README: such boundary cases are not refused).
+    # stated in docs/performance.md: such boundary cases are not refused).
     A = np.array([[3.0, 1.0], [4.0, 2.0]])
     B = np.ones((2, 1))
     Q = np.array([[-11.0, -5.0], [-5.0, -2.0]])

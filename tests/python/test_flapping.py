@@ -50,7 +50,7 @@ def test_hover_amplitude_lifts_the_weight_and_b_w_is_the_documented_value():
     force, _ = vf.cycle_average(p, vf.Drive(amplitude=A))
     assert force[2] == pytest.approx(p.body.m * p.body.g, rel=1e-9)
     ident = vf.identify_drag(p)
-    assert ident.b_w == pytest.approx(1.770e-4, rel=2e-3)  # README: 0.89 x the paper's 2e-4 N s/m
+    assert ident.b_w == pytest.approx(1.770e-4, rel=2e-3)  # docs/flapping.md: 0.89 x the paper's 2e-4 N s/m
     assert ident.lever_x == pytest.approx(p.body.l, rel=1e-5)
     assert "DragIdentification(b_w=" in repr(ident)
 

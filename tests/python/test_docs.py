@@ -1,6 +1,7 @@
 """The documentation stands alone: no tracked file cites notes outside the repository, every relative
-link of the README and the docs pages resolves (file and heading anchor), and the generated reference
-pages cover every header and every exported name.
+link of the README and the docs pages resolves (file and heading anchor), the generated reference
+pages cover every header and every exported name, and the README's examples are current (the Python
+ones run, the C++ one is examples/cpp/main.cpp cut short).
 
 The site itself is built with warnings as errors by scripts/test.sh
 (``sphinx-build -W --keep-going -b html docs build/docs``), not here: the build takes longer than
@@ -199,3 +200,36 @@ def test_the_defaults_and_parameters_docs_errata_states_hold():
     a = vcpflight.InputLimits.authors_code()
     assert (a.thrust_min, a.thrust_max, a.torque_max) == (0.0, 40.0, 2e-6)
     assert gains.Gamma == pytest.approx(0.3e-12) == vcpflight.gamma_from_mg_m_s(0.3)  # U1
+
+
+def _fenced_blocks(text: str, language: str) -> list[str]:
+    """The bodies of a Markdown text's fenced code blocks in ``language``, in order."""
+    return re.findall(rf"^```{language}\n(.*?)^```\s*$", text, re.M | re.S)
+
+
+def test_the_readme_python_examples_run_as_printed(tmp_path, monkeypatch, capsys):
+    blocks = _fenced_blocks((ROOT / "README.md").read_text(), "python")
+    assert len(blocks) >= 2, "the README's Python example and its analysis example"
+    monkeypatch.chdir(tmp_path)  # the example writes run.npz
+    namespace: dict = {}
+    for n, block in enumerate(blocks):  # in one namespace: the analysis example uses the first's names
+        exec(compile(block, f"README.md, Python block {n + 1}", "exec"), namespace)
+    assert "Traceback" not in capsys.readouterr().out
+    # what the comments say: the example writes its run, and (29) has two unstable directions at M_inv
+    assert (tmp_path / "run.npz").is_file()
+    eig = vcpflight.analysis.closed_loop_linearisation(
+        namespace["controller"], namespace["x_inv"]
+    ).eigenvalues
+    assert sum(e.real > 1e-9 * abs(eig).max() for e in eig) == 2, eig  # the yaw direction's 0 aside
+
+
+def test_the_readme_cpp_example_is_examples_cpp_main_cpp_cut_short():
+    """The README's C++ program is examples/cpp/main.cpp (which the test suite builds against the
+    installed package and runs) with lines left out: each of its code lines, trailing // comments
+    aside, appears in main.cpp in the same order, so it compiles against the current API."""
+    (block,) = _fenced_blocks((ROOT / "README.md").read_text(), "cpp")
+    example = iter((ROOT / "examples" / "cpp" / "main.cpp").read_text().splitlines())
+    for line in block.splitlines():
+        code = re.sub(r"\s+//.*$", "", line).rstrip()
+        if code and not any(code == e.rstrip() for e in example):
+            pytest.fail(f"README C++ line not in examples/cpp/main.cpp (in this order): {code!r}")

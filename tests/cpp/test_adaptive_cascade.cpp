@@ -28,6 +28,18 @@ void expect_invalid(F&& f, const std::string& part) {
   }
 }
 
+TEST(AdaptiveCascade, DefaultConstructedGainsAreBitIdenticalToTheRoboBeeDesignAndValid) {
+  EXPECT_TRUE(AdaptiveCascadeGains{} == AdaptiveCascadeGains::robobee());
+  EXPECT_NO_THROW(AdaptiveCascadeController(VehicleParams::robobee(), AdaptiveCascadeGains{}));
+  // robobee(p) still follows p: gamma_att = 0.2 k_att of p's cascade
+  const VehicleParams p = VehicleParams::fuller2014();
+  const AdaptiveCascadeGains g = AdaptiveCascadeGains::robobee(p);
+  EXPECT_FALSE(g == AdaptiveCascadeGains{});
+  EXPECT_TRUE(g.cascade == CascadeGains::robobee(p));
+  EXPECT_EQ(g.gamma_att, 0.2 * g.cascade.k_att);
+  EXPECT_NE(g.gamma_att, AdaptiveCascadeGains{}.gamma_att);
+}
+
 TEST(AdaptiveCascade, AtHoverWithZeroEstimatesGivesHoverThrustZeroTorqueAndZeroRates) {
   const VehicleParams p = VehicleParams::robobee();
   const AdaptiveCascadeController c(p);

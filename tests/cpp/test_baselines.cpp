@@ -85,6 +85,35 @@ TEST(Baselines, GeometricGainsKeepLeeEtAlsRatiosOnTheRoboBee) {
   EXPECT_NEAR(g.com_offset, 0.036, 1e-15);
 }
 
+TEST(Baselines, DefaultConstructedGainsAreBitIdenticalToTheRoboBeeDesignAndValid) {
+  // the member initialisers are robobee()'s values written out: equal in every bit (==, exact)
+  EXPECT_TRUE(GeometricGains{} == GeometricGains::robobee());
+  EXPECT_TRUE(CascadeGains{} == CascadeGains::robobee());
+  EXPECT_NO_THROW(GeometricGains{}.validate());
+  EXPECT_NO_THROW(CascadeGains{}.validate());
+  EXPECT_NO_THROW(GeometricController(VehicleParams::robobee(), GeometricGains{}));
+  EXPECT_NO_THROW(CascadeController(VehicleParams::robobee(), CascadeGains{}));
+}
+
+TEST(Baselines, RoboBeeGainsStillScaleWithTheVehicle) {
+  // robobee(p) is still computed from p, not the defaults: another inertia and arm length
+  // change the attitude gains and the CoM offset, and leave the translational gains
+  const VehicleParams p = VehicleParams::fuller2014();
+  const GeometricGains g = GeometricGains::robobee(p), d{};
+  EXPECT_FALSE(g == d);
+  EXPECT_EQ(g.k_x, d.k_x);
+  EXPECT_EQ(g.k_v, d.k_v);
+  EXPECT_NE(g.k_R, d.k_R);
+  EXPECT_NE(g.k_Omega, d.k_Omega);
+  EXPECT_NEAR(g.k_R / d.k_R, p.I_xx / VehicleParams::robobee().I_xx, 1e-12);
+  EXPECT_DOUBLE_EQ(g.com_offset, 4.0 * p.l);
+  const CascadeGains c = CascadeGains::robobee(p);
+  EXPECT_FALSE(c == CascadeGains{});
+  EXPECT_EQ(c.k_att, g.k_R);
+  EXPECT_EQ(c.k_att_rate, g.k_Omega);
+  EXPECT_EQ(c.com_offset, g.com_offset);
+}
+
 template <class C>
 void expect_hover_input(const C& c, const VehicleParams& p) {
   Reference ref;

@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "vcpflight/adaptive_cascade.hpp"
+#include "vcpflight/baselines.hpp"
 #include "vcpflight/batch.hpp"
 #include "vcpflight/constrained.hpp"
 #include "vcpflight/controller.hpp"
@@ -100,7 +102,8 @@ struct Types {};
 using ValueTypes =
     Types<VehicleParams, Gains, InputLimits, SimulationOptions, WindOptions, SensingOptions, RobustAdaptation, Gust,
           TurbulenceParams, WindField, MocapParams, GyroParams, AttitudeFilterParams, PositionFilterParams,
-          OutcomeCriteria, RegulationStudy, WingParams, DriveLimits, FlappingParams, FlappingOptions>;
+          OutcomeCriteria, RegulationStudy, WingParams, Drive, DriveLimits, FlappingParams, FlappingOptions,
+          GeometricGains, CascadeGains, AdaptiveCascadeGains>;
 
 template <class... S>
 void check_all(Types<S...>) {
@@ -130,9 +133,13 @@ TEST(FieldLists, NameEveryMemberOfTheirStruct) {
   VCPFLIGHT_EXPECT_LIST_COVERS(OutcomeCriteria);
   VCPFLIGHT_EXPECT_LIST_COVERS(RegulationStudy);
   VCPFLIGHT_EXPECT_LIST_COVERS(WingParams);
+  VCPFLIGHT_EXPECT_LIST_COVERS(Drive);
   VCPFLIGHT_EXPECT_LIST_COVERS(DriveLimits);
   VCPFLIGHT_EXPECT_LIST_COVERS(FlappingParams);
   VCPFLIGHT_EXPECT_LIST_COVERS(FlappingOptions);
+  VCPFLIGHT_EXPECT_LIST_COVERS(GeometricGains);
+  VCPFLIGHT_EXPECT_LIST_COVERS(CascadeGains);
+  VCPFLIGHT_EXPECT_LIST_COVERS(AdaptiveCascadeGains);
   // the arity measure itself: a struct of three members of the kinds above
   struct Probe {
     double a = 0;

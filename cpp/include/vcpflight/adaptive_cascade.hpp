@@ -37,24 +37,38 @@
 
 #include "vcpflight/baselines.hpp"
 #include "vcpflight/control_interface.hpp"
+#include "vcpflight/fields.hpp"
 #include "vcpflight/params.hpp"
 #include "vcpflight/types.hpp"
 
 namespace vcpflight {
 
-/// Gains of the adaptive cascade: the cascade's and the adaptation's.
+/// Gains of the adaptive cascade: the cascade's and the adaptation's. The defaults are
+/// robobee() for VehicleParams::robobee(), written out to the last bit.
 struct AdaptiveCascadeGains {
-  CascadeGains cascade;    ///< the loops of the 2013 cascade (CascadeGains::robobee())
-  double gamma_att = 0.0;  ///< torque offset adaptation gain [N m] (robobee(): 0.2 k_att)
-  double c_att = 10.0;     ///< weight of the attitude error in the composite error [1/s]
-  double gamma_z = 20.0;   ///< altitude offset adaptation gain [1/s]
-  double c_z = 10.0;       ///< weight of the altitude error in the composite error [1/s]
+  CascadeGains cascade;                       ///< the loops of the 2013 cascade (CascadeGains::robobee())
+  double gamma_att = 1.9070426829268292e-07;  ///< torque offset adaptation gain [N m] (robobee(): 0.2 k_att)
+  double c_att = 10.0;                        ///< weight of the attitude error in the composite error [1/s]
+  double gamma_z = 20.0;                      ///< altitude offset adaptation gain [1/s]
+  double c_z = 10.0;                          ///< weight of the altitude error in the composite error [1/s]
 
   /// The gains above for the RoboBee model p.
   static AdaptiveCascadeGains robobee(const VehicleParams& p = VehicleParams::robobee());
   /// Throws InvalidArgument naming the gain, the value and the rule (the Routh conditions
   /// need the model: AdaptiveCascadeController's constructor checks them).
   void validate() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("cascade", &AdaptiveCascadeGains::cascade, "the loops of the 2013 cascade"),
+        field("gamma_att", &AdaptiveCascadeGains::gamma_att, "torque offset adaptation gain [N m], > 0"),
+        field("c_att", &AdaptiveCascadeGains::c_att, "weight of the attitude error in the composite error [1/s], > 0"),
+        field("gamma_z", &AdaptiveCascadeGains::gamma_z, "altitude offset adaptation gain [1/s], > 0"),
+        field("c_z", &AdaptiveCascadeGains::c_z, "weight of the altitude error in the composite error [1/s], > 0"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(AdaptiveCascadeGains)
 };
 
 /// The adaptive cascade (see the file comment). Internal state z = (d_1_hat, d_2_hat [N m],

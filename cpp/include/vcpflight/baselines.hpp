@@ -29,6 +29,7 @@
 #include "vcpflight/control_interface.hpp"
 #include "vcpflight/controller.hpp"
 #include "vcpflight/dynamics.hpp"
+#include "vcpflight/fields.hpp"
 #include "vcpflight/params.hpp"
 #include "vcpflight/types.hpp"
 
@@ -53,25 +54,42 @@ double attitude_error_function(const Mat3& R, const Mat3& R_d);
 Vec3 attitude_error(const Mat3& R, const Mat3& R_d);
 
 /// Gains of the geometric controller. Lee et al. write k_x, k_v in N/m, N s/m; here they are
-/// per unit mass, like T.
+/// per unit mass, like T. The defaults are robobee() for VehicleParams::robobee(), written out
+/// to the last bit (tests/cpp/test_baselines.cpp checks GeometricGains{} == robobee()).
 struct GeometricGains {
   double k_x = 100.0;  ///< position gain per unit mass [1/s^2] (the VCP LQR's k_p, see double_integrator_lqr)
-  double k_v = 34.641016151377546;  ///< velocity gain per unit mass [1/s] (the VCP LQR's k_v)
+  double k_v = 34.64101615137755;  ///< velocity gain per unit mass [1/s] (the VCP LQR's k_v, sqrt(1200))
   /// Attitude gain [N m]: Lee et al.'s example (J_xx = 0.082 kg m^2, k_x/m = 16 s^-2,
   /// k_R = 8.81 N m, k_Omega = 2.54 N m s) has an attitude natural frequency
   /// sqrt(k_R/J_xx) = 2.59 times the position loop's sqrt(k_x/m) and an attitude damping
-  /// ratio k_Omega / (2 sqrt(k_R J_xx)) = 1.50; robobee() keeps both ratios.
-  double k_R = 0.0;
-  double k_Omega = 0.0;          ///< angular velocity gain [N m s]
+  /// ratio k_Omega / (2 sqrt(k_R J_xx)) = 1.50; robobee() keeps both ratios (here for
+  /// I_xx = 1.42e-9 kg m^2).
+  double k_R = 9.535213414634146e-07;
+  double k_Omega = 1.0996341463414634e-07;  ///< angular velocity gain [N m s]
   double com_offset = 0.036;     ///< CoM target below the VCP reference [m]: (1 + alpha) l, alpha = 3, l = 9 mm
   double heading = 0.0;          ///< desired yaw psi_d [rad]: b_1d = (cos psi_d, sin psi_d, 0)
   bool drag_feedforward = true;  ///< cancel the model's drag force (5) and torque (6)
 
   /// The gains above for the RoboBee model p: k_x, k_v from the paper's Q_c, R_c;
-  /// k_R = I_xx (2.59 sqrt(k_x))^2, k_Omega = 2 (1.50) sqrt(k_R I_xx).
+  /// k_R = I_xx (2.59 sqrt(k_x))^2, k_Omega = 2 (1.50) sqrt(k_R I_xx), com_offset = 4 l.
   static GeometricGains robobee(const VehicleParams& p = VehicleParams::robobee());
   /// Throws InvalidArgument naming the gain, the value and the rule.
   void validate() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("k_x", &GeometricGains::k_x, "position gain per unit mass [1/s^2], > 0"),
+        field("k_v", &GeometricGains::k_v, "velocity gain per unit mass [1/s], > 0"),
+        field("k_R", &GeometricGains::k_R, "attitude gain [N m], > 0"),
+        field("k_Omega", &GeometricGains::k_Omega, "angular velocity gain [N m s], > 0"),
+        field("com_offset", &GeometricGains::com_offset, "CoM target below the VCP reference [m], finite"),
+        field("heading", &GeometricGains::heading, "desired yaw psi_d [rad], finite"),
+        field("drag_feedforward", &GeometricGains::drag_feedforward,
+              "cancel the model's drag force (5) and torque (6)"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(GeometricGains)
 };
 
 /// The geometric tracking controller on SE(3) (Lee, Leok, McClamroch 2010), z up:
@@ -106,23 +124,42 @@ class GeometricController {
 
 /// Gains of the cascade. Ma et al. (2013) give the structure but their gains act on their
 /// actuator commands (drive voltages) and are not reproducible in SI; robobee() designs the
-/// loops to the bandwidths of the other controllers (see there).
+/// loops to the bandwidths of the other controllers (see there). The defaults are robobee()
+/// for VehicleParams::robobee(), written out to the last bit.
 struct CascadeGains {
   double k_z = 100.0;                    ///< altitude loop position gain [1/s^2] (the VCP LQR's k_p)
-  double k_vz = 34.641016151377546;      ///< altitude loop velocity gain [1/s]
+  double k_vz = 34.64101615137755;       ///< altitude loop velocity gain [1/s]
   double k_xy = 100.0;                   ///< lateral loop position gain [1/s^2]
-  double k_vxy = 34.641016151377546;     ///< lateral loop velocity gain [1/s]
+  double k_vxy = 34.64101615137755;      ///< lateral loop velocity gain [1/s]
   double max_tilt = 0.5235987755982988;  ///< the lateral loop's desired tilt is saturated here [rad] (30 deg, assumed)
-  double k_att = 0.0;           ///< attitude loop gain on the body-axis error [N m] (robobee(): as GeometricGains::k_R)
-  double k_att_rate = 0.0;      ///< attitude loop roll/pitch rate gain [N m s] (robobee(): as k_Omega)
+  double k_att = 9.535213414634146e-07;  ///< attitude loop gain on the body-axis error [N m] (GeometricGains::k_R)
+  double k_att_rate = 1.0996341463414634e-07;  ///< attitude loop roll/pitch rate gain [N m s] (as k_Omega)
   double k_yaw_rate = 0.45e-9;  ///< yaw damping tau_3 = -k_yaw_rate omega_3 [N m s] (the VCP controllers' k_w)
   double com_offset = 0.036;    ///< CoM target below the VCP reference [m]
   bool drag_feedforward =
       false;  ///< the flown controller had no drag model; true cancels the model's drag force and torque
 
-  /// The default gains with k_att, k_att_rate from GeometricGains::robobee(p).
+  /// The default gains with k_att, k_att_rate, com_offset from GeometricGains::robobee(p).
   static CascadeGains robobee(const VehicleParams& p = VehicleParams::robobee());
   void validate() const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("k_z", &CascadeGains::k_z, "altitude loop position gain [1/s^2], > 0"),
+        field("k_vz", &CascadeGains::k_vz, "altitude loop velocity gain [1/s], > 0"),
+        field("k_xy", &CascadeGains::k_xy, "lateral loop position gain [1/s^2], > 0"),
+        field("k_vxy", &CascadeGains::k_vxy, "lateral loop velocity gain [1/s], > 0"),
+        field("max_tilt", &CascadeGains::max_tilt, "saturation of the desired tilt [rad], in (0, pi/2)"),
+        field("k_att", &CascadeGains::k_att, "attitude loop gain on the body-axis error [N m], > 0"),
+        field("k_att_rate", &CascadeGains::k_att_rate, "attitude loop roll/pitch rate gain [N m s], > 0"),
+        field("k_yaw_rate", &CascadeGains::k_yaw_rate, "yaw damping gain [N m s], >= 0"),
+        field("com_offset", &CascadeGains::com_offset, "CoM target below the VCP reference [m], finite"),
+        field("drag_feedforward", &CascadeGains::drag_feedforward,
+              "cancel the model's drag force and torque (the flown controller had no drag model)"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(CascadeGains)
 };
 
 /// The cascade of Ma et al. (2013), in SI, as this project reads it:

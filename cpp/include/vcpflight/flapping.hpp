@@ -105,6 +105,18 @@ struct Drive {
   Vec4 vec() const { return Vec4(amplitude, differential, bias, split); }
   static Drive from_vec(const Vec4& d);
   void validate(const char* name = "drive") const;
+
+  /// The field list (fields.hpp): equality here; init, attributes, replace, pickling and repr
+  /// in the bindings.
+  static constexpr auto fields() {
+    return std::make_tuple(
+        field("amplitude", &Drive::amplitude, "mean peak-to-peak stroke amplitude [rad], > 0"),
+        field("differential", &Drive::differential,
+              "left minus right amplitude [rad] (roll), |differential| < 2 amplitude"),
+        field("bias", &Drive::bias, "mean stroke offset, + forward [rad] (pitch)"),
+        field("split", &Drive::split, "split-cycle fraction [-] (yaw), in (-1, 1), + on the left wing"));
+  }
+  VCPFLIGHT_FIELDS_EQUALITY(Drive)
 };
 
 /// Limits of the drive (the actuators' range). Assumed values, RoboBee-class.

@@ -72,30 +72,11 @@ void bind_flapping(py::module_& m) {
       "vertical [rad], pitch-flip sharpness [-], blade elements, air density [kg/m^3].");
   def_fields(wing);
 
-  py::class_<Drive>(m, "Drive",
-                    "The drive of one stroke: mean peak-to-peak amplitude [rad], left-minus-right amplitude [rad],\n"
-                    "stroke bias (+ forward) [rad], split-cycle fraction (+ on the left wing) [-].")
-      .def(py::init([](double amplitude, double differential, double bias, double split) {
-             Drive d;
-             d.amplitude = amplitude;
-             d.differential = differential;
-             d.bias = bias;
-             d.split = split;
-             d.validate();
-             return d;
-           }),
-           py::arg("amplitude") = Drive().amplitude, py::arg("differential") = 0.0, py::arg("bias") = 0.0,
-           py::arg("split") = 0.0)
-      .def_readonly("amplitude", &Drive::amplitude)
-      .def_readonly("differential", &Drive::differential)
-      .def_readonly("bias", &Drive::bias)
-      .def_readonly("split", &Drive::split)
-      .def("__repr__", [](const Drive& d) {
-        return composed_repr("Drive", {{"amplitude", py::cast(d.amplitude)},
-                                       {"differential", py::cast(d.differential)},
-                                       {"bias", py::cast(d.bias)},
-                                       {"split", py::cast(d.split)}});
-      });
+  py::class_<Drive> drive(
+      m, "Drive",
+      "The drive of one stroke: mean peak-to-peak amplitude [rad], left-minus-right amplitude [rad],\n"
+      "stroke bias (+ forward) [rad], split-cycle fraction (+ on the left wing) [-].");
+  def_fields(drive);
 
   py::class_<DriveLimits> limits(
       m, "DriveLimits", "Limits of the drive: amplitude range [rad], |differential| [rad], |bias| [rad], |split| [-].");

@@ -118,45 +118,15 @@ void bind_plugins(py::module_& m) {
       },
       py::arg("R"), py::arg("R_d"), "Lee et al. (2010) Eq. (10): e_R = vee(R_d^T R - R^T R_d) / 2.");
 
-  const GeometricGains gd = GeometricGains::robobee();
-  py::class_<GeometricGains>(m, "GeometricGains",
-                             "Gains of the geometric SE(3) controller of Lee, Leok, McClamroch (2010), per unit mass\n"
-                             "for k_x [1/s^2], k_v [1/s]; k_R [N m], k_Omega [N m s]; com_offset [m]; heading [rad].\n"
-                             "Defaults: GeometricGains.robobee() (the VCP LQR's translational gains, Lee et al.'s\n"
-                             "attitude-to-position frequency ratio 2.59 and attitude damping ratio 1.50).")
-      .def(py::init([](double k_x, double k_v, double k_R, double k_Omega, double com_offset, double heading,
-                       bool drag_feedforward) {
-             GeometricGains g;
-             g.k_x = k_x;
-             g.k_v = k_v;
-             g.k_R = k_R;
-             g.k_Omega = k_Omega;
-             g.com_offset = com_offset;
-             g.heading = heading;
-             g.drag_feedforward = drag_feedforward;
-             g.validate();
-             return g;
-           }),
-           py::kw_only(), py::arg("k_x") = gd.k_x, py::arg("k_v") = gd.k_v, py::arg("k_R") = gd.k_R,
-           py::arg("k_Omega") = gd.k_Omega, py::arg("com_offset") = gd.com_offset, py::arg("heading") = gd.heading,
-           py::arg("drag_feedforward") = gd.drag_feedforward)
-      .def_static("robobee", &GeometricGains::robobee, py::arg("params") = VehicleParams::robobee())
-      .def_readonly("k_x", &GeometricGains::k_x)
-      .def_readonly("k_v", &GeometricGains::k_v)
-      .def_readonly("k_R", &GeometricGains::k_R)
-      .def_readonly("k_Omega", &GeometricGains::k_Omega)
-      .def_readonly("com_offset", &GeometricGains::com_offset)
-      .def_readonly("heading", &GeometricGains::heading)
-      .def_readonly("drag_feedforward", &GeometricGains::drag_feedforward)
-      .def("__repr__", [](const GeometricGains& g) {
-        return composed_repr("GeometricGains", {{"k_x", py::cast(g.k_x)},
-                                                {"k_v", py::cast(g.k_v)},
-                                                {"k_R", py::cast(g.k_R)},
-                                                {"k_Omega", py::cast(g.k_Omega)},
-                                                {"com_offset", py::cast(g.com_offset)},
-                                                {"heading", py::cast(g.heading)},
-                                                {"drag_feedforward", py::cast(g.drag_feedforward)}});
-      });
+  py::class_<GeometricGains> geometric_gains(
+      m, "GeometricGains",
+      "Gains of the geometric SE(3) controller of Lee, Leok, McClamroch (2010), per unit mass\n"
+      "for k_x [1/s^2], k_v [1/s]; k_R [N m], k_Omega [N m s]; com_offset [m]; heading [rad].\n"
+      "Defaults: GeometricGains.robobee() (the VCP LQR's translational gains, Lee et al.'s\n"
+      "attitude-to-position frequency ratio 2.59 and attitude damping ratio 1.50).");
+  def_fields(geometric_gains)
+      .def_static("robobee", &GeometricGains::robobee, py::arg("params") = VehicleParams::robobee(),
+                  "The gains for the model params (the attitude gains scale with its inertia, com_offset = 4 l).");
 
   py::class_<GeometricController>(
       m, "GeometricController",
@@ -181,54 +151,14 @@ void bind_plugins(py::module_& m) {
         return composed_repr("GeometricController", {{"model", py::cast(c.params())}, {"gains", py::cast(c.gains())}});
       });
 
-  const CascadeGains cd = CascadeGains::robobee();
-  py::class_<CascadeGains>(m, "CascadeGains",
-                           "Gains of the RoboBee cascade (Ma et al. 2013): altitude k_z [1/s^2], k_vz [1/s]; lateral\n"
-                           "k_xy, k_vxy; max_tilt [rad]; attitude k_att [N m], k_att_rate [N m s]; yaw damping\n"
-                           "k_yaw_rate [N m s]; com_offset [m]. Defaults: CascadeGains.robobee().")
-      .def(py::init([](double k_z, double k_vz, double k_xy, double k_vxy, double max_tilt, double k_att,
-                       double k_att_rate, double k_yaw_rate, double com_offset, bool drag_feedforward) {
-             CascadeGains g;
-             g.k_z = k_z;
-             g.k_vz = k_vz;
-             g.k_xy = k_xy;
-             g.k_vxy = k_vxy;
-             g.max_tilt = max_tilt;
-             g.k_att = k_att;
-             g.k_att_rate = k_att_rate;
-             g.k_yaw_rate = k_yaw_rate;
-             g.com_offset = com_offset;
-             g.drag_feedforward = drag_feedforward;
-             g.validate();
-             return g;
-           }),
-           py::kw_only(), py::arg("k_z") = cd.k_z, py::arg("k_vz") = cd.k_vz, py::arg("k_xy") = cd.k_xy,
-           py::arg("k_vxy") = cd.k_vxy, py::arg("max_tilt") = cd.max_tilt, py::arg("k_att") = cd.k_att,
-           py::arg("k_att_rate") = cd.k_att_rate, py::arg("k_yaw_rate") = cd.k_yaw_rate,
-           py::arg("com_offset") = cd.com_offset, py::arg("drag_feedforward") = cd.drag_feedforward)
-      .def_static("robobee", &CascadeGains::robobee, py::arg("params") = VehicleParams::robobee())
-      .def_readonly("k_z", &CascadeGains::k_z)
-      .def_readonly("k_vz", &CascadeGains::k_vz)
-      .def_readonly("k_xy", &CascadeGains::k_xy)
-      .def_readonly("k_vxy", &CascadeGains::k_vxy)
-      .def_readonly("max_tilt", &CascadeGains::max_tilt)
-      .def_readonly("k_att", &CascadeGains::k_att)
-      .def_readonly("k_att_rate", &CascadeGains::k_att_rate)
-      .def_readonly("k_yaw_rate", &CascadeGains::k_yaw_rate)
-      .def_readonly("com_offset", &CascadeGains::com_offset)
-      .def_readonly("drag_feedforward", &CascadeGains::drag_feedforward)
-      .def("__repr__", [](const CascadeGains& g) {
-        return composed_repr("CascadeGains", {{"k_z", py::cast(g.k_z)},
-                                              {"k_vz", py::cast(g.k_vz)},
-                                              {"k_xy", py::cast(g.k_xy)},
-                                              {"k_vxy", py::cast(g.k_vxy)},
-                                              {"max_tilt", py::cast(g.max_tilt)},
-                                              {"k_att", py::cast(g.k_att)},
-                                              {"k_att_rate", py::cast(g.k_att_rate)},
-                                              {"k_yaw_rate", py::cast(g.k_yaw_rate)},
-                                              {"com_offset", py::cast(g.com_offset)},
-                                              {"drag_feedforward", py::cast(g.drag_feedforward)}});
-      });
+  py::class_<CascadeGains> cascade_gains(
+      m, "CascadeGains",
+      "Gains of the RoboBee cascade (Ma et al. 2013): altitude k_z [1/s^2], k_vz [1/s]; lateral\n"
+      "k_xy, k_vxy; max_tilt [rad]; attitude k_att [N m], k_att_rate [N m s]; yaw damping\n"
+      "k_yaw_rate [N m s]; com_offset [m]. Defaults: CascadeGains.robobee().");
+  def_fields(cascade_gains)
+      .def_static("robobee", &CascadeGains::robobee, py::arg("params") = VehicleParams::robobee(),
+                  "The default loop gains with the attitude gains and com_offset of GeometricGains.robobee(params).");
 
   py::class_<CascadeController>(m, "CascadeController",
                                 "The RoboBee cascade of Ma et al. (2013): altitude, lateral position (a desired body\n"
@@ -251,38 +181,15 @@ void bind_plugins(py::module_& m) {
         return composed_repr("CascadeController", {{"model", py::cast(c.params())}, {"gains", py::cast(c.gains())}});
       });
 
-  const AdaptiveCascadeGains ad = AdaptiveCascadeGains::robobee();
-  py::class_<AdaptiveCascadeGains>(
+  py::class_<AdaptiveCascadeGains> adaptive_gains(
       m, "AdaptiveCascadeGains",
       "Gains of the adaptive cascade (after Chirarattananon, Ma, Wood 2014): the cascade's\n"
       "loops (CascadeGains) and the adaptation's: gamma_att [N m] and c_att [1/s] of the\n"
       "torque offset laws, gamma_z [1/s] and c_z [1/s] of the altitude offset law.\n"
-      "Defaults: AdaptiveCascadeGains.robobee().")
-      .def(py::init([](const CascadeGains& cascade, double gamma_att, double c_att, double gamma_z, double c_z) {
-             AdaptiveCascadeGains g;
-             g.cascade = cascade;
-             g.gamma_att = gamma_att;
-             g.c_att = c_att;
-             g.gamma_z = gamma_z;
-             g.c_z = c_z;
-             g.validate();
-             return g;
-           }),
-           py::kw_only(), py::arg("cascade") = ad.cascade, py::arg("gamma_att") = ad.gamma_att,
-           py::arg("c_att") = ad.c_att, py::arg("gamma_z") = ad.gamma_z, py::arg("c_z") = ad.c_z)
-      .def_static("robobee", &AdaptiveCascadeGains::robobee, py::arg("params") = VehicleParams::robobee())
-      .def_readonly("cascade", &AdaptiveCascadeGains::cascade)
-      .def_readonly("gamma_att", &AdaptiveCascadeGains::gamma_att)
-      .def_readonly("c_att", &AdaptiveCascadeGains::c_att)
-      .def_readonly("gamma_z", &AdaptiveCascadeGains::gamma_z)
-      .def_readonly("c_z", &AdaptiveCascadeGains::c_z)
-      .def("__repr__", [](const AdaptiveCascadeGains& g) {
-        return composed_repr("AdaptiveCascadeGains", {{"cascade", py::cast(g.cascade)},
-                                                      {"gamma_att", py::cast(g.gamma_att)},
-                                                      {"c_att", py::cast(g.c_att)},
-                                                      {"gamma_z", py::cast(g.gamma_z)},
-                                                      {"c_z", py::cast(g.c_z)}});
-      });
+      "Defaults: AdaptiveCascadeGains.robobee().");
+  def_fields(adaptive_gains)
+      .def_static("robobee", &AdaptiveCascadeGains::robobee, py::arg("params") = VehicleParams::robobee(),
+                  "The gains for the model params: CascadeGains.robobee(params), gamma_att = 0.2 k_att.");
 
   py::class_<AdaptiveCascadeController>(
       m, "AdaptiveCascadeController",

@@ -1,5 +1,5 @@
-"""The __repr__ of the types without a field list (controllers, their gains, the state, sensors,
-filters, turbulence), composed in the bindings from Python's repr of each part (the C++ library
+"""The __repr__ of the types without a field list (controllers, the state, sensors, filters,
+turbulence), composed in the bindings from Python's repr of each part (the C++ library
 prints no Python): the evaluable ones evaluate to an equal object, the others show their parts."""
 
 from __future__ import annotations
@@ -13,33 +13,6 @@ import vcpflight as vf
 
 # what an evaluable repr needs besides the classes
 NAMESPACE = {**{n: getattr(vf, n) for n in vf.__all__}, "inf": math.inf, "nan": math.nan}
-
-GAIN_FIELDS = {
-    vf.GeometricGains: ("k_x", "k_v", "k_R", "k_Omega", "com_offset", "heading", "drag_feedforward"),
-    vf.CascadeGains: (
-        "k_z",
-        "k_vz",
-        "k_xy",
-        "k_vxy",
-        "max_tilt",
-        "k_att",
-        "k_att_rate",
-        "k_yaw_rate",
-        "com_offset",
-        "drag_feedforward",
-    ),
-    vf.AdaptiveCascadeGains: ("gamma_att", "c_att", "gamma_z", "c_z"),
-}
-
-
-def same_gains(a, b) -> bool:
-    fields = GAIN_FIELDS[type(a)]
-    nested = type(a) is vf.AdaptiveCascadeGains
-    return (
-        type(a) is type(b)
-        and all(getattr(a, f) == getattr(b, f) for f in fields)
-        and (not nested or same_gains(a.cascade, b.cascade))
-    )
 
 
 def evaluated(obj):
@@ -60,23 +33,6 @@ def test_state_repr_is_python_lists_and_evaluates_to_the_same_state():
 
 
 @pytest.mark.parametrize(
-    "gains",
-    [
-        vf.GeometricGains.robobee(),
-        vf.GeometricGains(k_x=25.0, k_v=10.0, heading=-0.25, drag_feedforward=False),
-        vf.CascadeGains.robobee(vf.VehicleParams.fuller2014()),
-        vf.CascadeGains(max_tilt=0.2, k_yaw_rate=0.0, drag_feedforward=True),
-        vf.AdaptiveCascadeGains.robobee(),
-        vf.AdaptiveCascadeGains(cascade=vf.CascadeGains(k_z=50.0), gamma_z=5.0),
-    ],
-    ids=lambda g: type(g).__name__,
-)
-def test_baseline_gains_repr_evaluates_to_equal_gains(gains):
-    back = evaluated(gains)
-    assert same_gains(back, gains) and repr(back) == repr(gains)
-
-
-@pytest.mark.parametrize(
     "controller",
     [
         vf.GeometricController(vf.VehicleParams.fuller2014(), vf.GeometricGains(k_x=25.0, k_v=10.0)),
@@ -87,7 +43,7 @@ def test_baseline_gains_repr_evaluates_to_equal_gains(gains):
 )
 def test_baseline_controller_repr_evaluates_to_the_same_controller(controller):
     back = evaluated(controller)
-    assert back.params == controller.params and same_gains(back.gains, controller.gains)
+    assert back.params == controller.params and back.gains == controller.gains
     x = vf.State(r=[0.01, -0.02, 0.25], R=vf.axis_angle([1, 1, 0], 0.2), omega=[0.3, 0, 0.1])
     ref = vf.Reference(phi=[0.0, 0.0, 0.3])
     np.testing.assert_array_equal(back.input(x, ref), controller.input(x, ref))

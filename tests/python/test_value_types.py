@@ -59,6 +59,13 @@ EXAMPLES = [
         vf.RegulationStudy,
         vf.RegulationStudy(kind="pfl", set_point=[0, 0, 0.1], v_max=0.5, b_hat0=3e-4, seed=11),
     ),
+    (vf.Drive, vf.Drive(amplitude=2.0, differential=0.2, split=-0.2)),
+    (vf.GeometricGains, vf.GeometricGains(k_x=25.0, k_v=10.0, heading=-0.25, drag_feedforward=False)),
+    (vf.CascadeGains, vf.CascadeGains(max_tilt=0.2, k_yaw_rate=0.0, drag_feedforward=True)),
+    (
+        vf.AdaptiveCascadeGains,
+        vf.AdaptiveCascadeGains(cascade=vf.CascadeGains(k_z=50.0), gamma_z=5.0),
+    ),
 ]
 IDS = [t.__name__ for t, _ in EXAMPLES]
 
@@ -144,6 +151,24 @@ def test_defaults_are_a_default_constructed_value():
     # None stands for the default of an array or nested field, as before
     assert vf.Gains(Q_c=None) == g and vf.SimulationOptions(limits=None) == vf.SimulationOptions()
     assert vf.RegulationStudy().options == vf.RegulationStudy.default_options()
+
+
+@pytest.mark.parametrize(
+    ("cls", "robobee"),
+    [
+        (vf.GeometricGains, vf.GeometricGains.robobee),
+        (vf.CascadeGains, vf.CascadeGains.robobee),
+        (vf.AdaptiveCascadeGains, vf.AdaptiveCascadeGains.robobee),
+    ],
+    ids=lambda c: getattr(c, "__name__", ""),
+)
+def test_default_baseline_gains_are_the_robobee_design_and_robobee_still_follows_the_model(cls, robobee):
+    # the C++ defaults are robobee()'s values to the last bit, so the generated init's defaults
+    # (a default-constructed value) are the RoboBee design as before
+    assert cls() == robobee() == robobee(vf.VehicleParams.robobee())
+    assert repr(cls()) == repr(robobee())
+    other = robobee(vf.VehicleParams.fuller2014())
+    assert other != cls() and cls(**other.__getstate__()) == other
 
 
 def test_equality_is_by_value_and_exact():

@@ -2369,34 +2369,69 @@ class GeometricGains:
     Defaults: GeometricGains.robobee() (the VCP LQR's translational gains, Lee et al.'s
     attitude-to-position frequency ratio 2.59 and attitude damping ratio 1.50).
     """
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
     @staticmethod
     def robobee(params: VehicleParams = ...) -> GeometricGains:
+        """
+        The gains for the model params (the attitude gains scale with its inertia, com_offset = 4 l).
+        """
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
         ...
     def __init__(self, *, k_x: typing.SupportsFloat | typing.SupportsIndex = 100.0, k_v: typing.SupportsFloat | typing.SupportsIndex = 34.64101615137755, k_R: typing.SupportsFloat | typing.SupportsIndex = 9.535213414634146e-07, k_Omega: typing.SupportsFloat | typing.SupportsIndex = 1.0996341463414634e-07, com_offset: typing.SupportsFloat | typing.SupportsIndex = 0.036, heading: typing.SupportsFloat | typing.SupportsIndex = 0.0, drag_feedforward: bool = True) -> None:
-        ...
+        """
+        k_x: position gain per unit mass [1/s^2], > 0
+        k_v: velocity gain per unit mass [1/s], > 0
+        k_R: attitude gain [N m], > 0
+        k_Omega: angular velocity gain [N m s], > 0
+        com_offset: CoM target below the VCP reference [m], finite
+        heading: desired yaw psi_d [rad], finite
+        drag_feedforward: cancel the model's drag force (5) and torque (6)
+        """
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def replace(self, **kwargs) -> GeometricGains:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def com_offset(self) -> float:
-        ...
+        """
+        CoM target below the VCP reference [m], finite
+        """
     @property
     def drag_feedforward(self) -> bool:
-        ...
+        """
+        cancel the model's drag force (5) and torque (6)
+        """
     @property
     def heading(self) -> float:
-        ...
+        """
+        desired yaw psi_d [rad], finite
+        """
     @property
     def k_Omega(self) -> float:
-        ...
+        """
+        angular velocity gain [N m s], > 0
+        """
     @property
     def k_R(self) -> float:
-        ...
+        """
+        attitude gain [N m], > 0
+        """
     @property
     def k_v(self) -> float:
-        ...
+        """
+        velocity gain per unit mass [1/s], > 0
+        """
     @property
     def k_x(self) -> float:
-        ...
+        """
+        position gain per unit mass [1/s^2], > 0
+        """
 class GeometricController:
     """
     The geometric tracking controller on SE(3) (Lee, Leok, McClamroch 2010), z up, with
@@ -2427,43 +2462,87 @@ class CascadeGains:
     k_xy, k_vxy; max_tilt [rad]; attitude k_att [N m], k_att_rate [N m s]; yaw damping
     k_yaw_rate [N m s]; com_offset [m]. Defaults: CascadeGains.robobee().
     """
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
     @staticmethod
     def robobee(params: VehicleParams = ...) -> CascadeGains:
+        """
+        The default loop gains with the attitude gains and com_offset of GeometricGains.robobee(params).
+        """
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
         ...
     def __init__(self, *, k_z: typing.SupportsFloat | typing.SupportsIndex = 100.0, k_vz: typing.SupportsFloat | typing.SupportsIndex = 34.64101615137755, k_xy: typing.SupportsFloat | typing.SupportsIndex = 100.0, k_vxy: typing.SupportsFloat | typing.SupportsIndex = 34.64101615137755, max_tilt: typing.SupportsFloat | typing.SupportsIndex = 0.5235987755982988, k_att: typing.SupportsFloat | typing.SupportsIndex = 9.535213414634146e-07, k_att_rate: typing.SupportsFloat | typing.SupportsIndex = 1.0996341463414634e-07, k_yaw_rate: typing.SupportsFloat | typing.SupportsIndex = 4.5e-10, com_offset: typing.SupportsFloat | typing.SupportsIndex = 0.036, drag_feedforward: bool = False) -> None:
-        ...
+        """
+        k_z: altitude loop position gain [1/s^2], > 0
+        k_vz: altitude loop velocity gain [1/s], > 0
+        k_xy: lateral loop position gain [1/s^2], > 0
+        k_vxy: lateral loop velocity gain [1/s], > 0
+        max_tilt: saturation of the desired tilt [rad], in (0, pi/2)
+        k_att: attitude loop gain on the body-axis error [N m], > 0
+        k_att_rate: attitude loop roll/pitch rate gain [N m s], > 0
+        k_yaw_rate: yaw damping gain [N m s], >= 0
+        com_offset: CoM target below the VCP reference [m], finite
+        drag_feedforward: cancel the model's drag force and torque (the flown controller had no drag model)
+        """
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def replace(self, **kwargs) -> CascadeGains:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def com_offset(self) -> float:
-        ...
+        """
+        CoM target below the VCP reference [m], finite
+        """
     @property
     def drag_feedforward(self) -> bool:
-        ...
+        """
+        cancel the model's drag force and torque (the flown controller had no drag model)
+        """
     @property
     def k_att(self) -> float:
-        ...
+        """
+        attitude loop gain on the body-axis error [N m], > 0
+        """
     @property
     def k_att_rate(self) -> float:
-        ...
+        """
+        attitude loop roll/pitch rate gain [N m s], > 0
+        """
     @property
     def k_vxy(self) -> float:
-        ...
+        """
+        lateral loop velocity gain [1/s], > 0
+        """
     @property
     def k_vz(self) -> float:
-        ...
+        """
+        altitude loop velocity gain [1/s], > 0
+        """
     @property
     def k_xy(self) -> float:
-        ...
+        """
+        lateral loop position gain [1/s^2], > 0
+        """
     @property
     def k_yaw_rate(self) -> float:
-        ...
+        """
+        yaw damping gain [N m s], >= 0
+        """
     @property
     def k_z(self) -> float:
-        ...
+        """
+        altitude loop position gain [1/s^2], > 0
+        """
     @property
     def max_tilt(self) -> float:
-        ...
+        """
+        saturation of the desired tilt [rad], in (0, pi/2)
+        """
 class CascadeController:
     """
     The RoboBee cascade of Ma et al. (2013): altitude, lateral position (a desired body
@@ -2494,28 +2573,57 @@ class AdaptiveCascadeGains:
     torque offset laws, gamma_z [1/s] and c_z [1/s] of the altitude offset law.
     Defaults: AdaptiveCascadeGains.robobee().
     """
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
     @staticmethod
     def robobee(params: VehicleParams = ...) -> AdaptiveCascadeGains:
+        """
+        The gains for the model params: CascadeGains.robobee(params), gamma_att = 0.2 k_att.
+        """
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> dict:
         ...
     def __init__(self, *, cascade: CascadeGains = ..., gamma_att: typing.SupportsFloat | typing.SupportsIndex = 1.9070426829268292e-07, c_att: typing.SupportsFloat | typing.SupportsIndex = 10.0, gamma_z: typing.SupportsFloat | typing.SupportsIndex = 20.0, c_z: typing.SupportsFloat | typing.SupportsIndex = 10.0) -> None:
-        ...
+        """
+        cascade: the loops of the 2013 cascade (None: the default)
+        gamma_att: torque offset adaptation gain [N m], > 0
+        c_att: weight of the attitude error in the composite error [1/s], > 0
+        gamma_z: altitude offset adaptation gain [1/s], > 0
+        c_z: weight of the altitude error in the composite error [1/s], > 0
+        """
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def replace(self, **kwargs) -> AdaptiveCascadeGains:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def c_att(self) -> float:
-        ...
+        """
+        weight of the attitude error in the composite error [1/s], > 0
+        """
     @property
     def c_z(self) -> float:
-        ...
+        """
+        weight of the altitude error in the composite error [1/s], > 0
+        """
     @property
     def cascade(self) -> CascadeGains:
-        ...
+        """
+        the loops of the 2013 cascade
+        """
     @property
     def gamma_att(self) -> float:
-        ...
+        """
+        torque offset adaptation gain [N m], > 0
+        """
     @property
     def gamma_z(self) -> float:
-        ...
+        """
+        altitude offset adaptation gain [1/s], > 0
+        """
 class AdaptiveCascadeController:
     """
     The adaptive RoboBee cascade (after Chirarattananon, Ma, Wood 2014, reconstructed: see the README): the
@@ -2937,22 +3045,46 @@ class Drive:
     The drive of one stroke: mean peak-to-peak amplitude [rad], left-minus-right amplitude [rad],
     stroke bias (+ forward) [rad], split-cycle fraction (+ on the left wing) [-].
     """
-    def __init__(self, amplitude: typing.SupportsFloat | typing.SupportsIndex = 1.8, differential: typing.SupportsFloat | typing.SupportsIndex = 0.0, bias: typing.SupportsFloat | typing.SupportsIndex = 0.0, split: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    __hash__: typing.ClassVar[None] = None  # type: ignore[assignment]
+    def __eq__(self, other: typing.Any) -> bool:
         ...
+    def __getstate__(self) -> dict:
+        ...
+    def __init__(self, *, amplitude: typing.SupportsFloat | typing.SupportsIndex = 1.8, differential: typing.SupportsFloat | typing.SupportsIndex = 0.0, bias: typing.SupportsFloat | typing.SupportsIndex = 0.0, split: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        """
+        amplitude: mean peak-to-peak stroke amplitude [rad], > 0
+        differential: left minus right amplitude [rad] (roll), |differential| < 2 amplitude
+        bias: mean stroke offset, + forward [rad] (pitch)
+        split: split-cycle fraction [-] (yaw), in (-1, 1), + on the left wing
+        """
     def __repr__(self) -> str:
         ...
+    def __setstate__(self, arg0: dict) -> None:
+        ...
+    def replace(self, **kwargs) -> Drive:
+        """
+        A copy with the given fields changed (converted as by the constructor, then validated).
+        """
     @property
     def amplitude(self) -> float:
-        ...
+        """
+        mean peak-to-peak stroke amplitude [rad], > 0
+        """
     @property
     def bias(self) -> float:
-        ...
+        """
+        mean stroke offset, + forward [rad] (pitch)
+        """
     @property
     def differential(self) -> float:
-        ...
+        """
+        left minus right amplitude [rad] (roll), |differential| < 2 amplitude
+        """
     @property
     def split(self) -> float:
-        ...
+        """
+        split-cycle fraction [-] (yaw), in (-1, 1), + on the left wing
+        """
 class DriveLimits:
     """
     Limits of the drive: amplitude range [rad], |differential| [rad], |bias| [rad], |split| [-].

@@ -193,7 +193,7 @@ void bind_plugins(py::module_& m) {
 
   py::class_<AdaptiveCascadeController>(
       m, "AdaptiveCascadeController",
-      "The adaptive RoboBee cascade (after Chirarattananon, Ma, Wood 2014, reconstructed: see the README): the\n"
+      "The adaptive RoboBee cascade (after Chirarattananon, Ma, Wood 2014, reconstructed: see docs/compare.md): the\n"
       "cascade with on-line estimates z = (d_1, d_2 [N m], a_z [m/s^2]) of the roll and pitch torque offsets\n"
       "and a vertical acceleration offset, integrated with the plant (the result's z).")
       .def(py::init([](const VehicleParams& model, const AdaptiveCascadeGains& gains, ArrayLike z0) {

@@ -2696,7 +2696,7 @@ class AdaptiveCascadeGains:
         """
 class AdaptiveCascadeController:
     """
-    The adaptive RoboBee cascade (after Chirarattananon, Ma, Wood 2014, reconstructed: see the README): the
+    The adaptive RoboBee cascade (after Chirarattananon, Ma, Wood 2014, reconstructed: see docs/compare.md): the
     cascade with on-line estimates z = (d_1, d_2 [N m], a_z [m/s^2]) of the roll and pitch torque offsets
     and a vertical acceleration offset, integrated with the plant (the result's z).
     """

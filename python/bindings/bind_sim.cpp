@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <string>
 #include <tuple>
@@ -232,21 +233,31 @@ py::dict stats_dict(const SolverStats& stats) {
   return d;
 }
 
-SolverStats stats_from(const py::dict& d) {
+// The counters of a dict (a run's stats, or those of a run made elsewhere); counters it does not
+// give are 0, and the last step and the wall time NaN (not measured).
+SolverStats stats_from(const std::optional<py::dict>& d) {
   SolverStats stats;
-  for (const auto& item : d) {
+  stats.last_step = stats.wall_time = std::numeric_limits<double>::quiet_NaN();
+  if (!d) return stats;
+  for (const auto& item : *d) {
     const std::string key = py::str(item.first);
     bool known = false;
     for_each_field<SolverStats>([&](const auto& f) {
       if (key != f.name) return;
       known = true;
       using T = typename std::decay_t<decltype(f)>::value_type;
+      double v = 0.0;
       try {
-        f.get(stats) = static_cast<T>(py::cast<double>(item.second));
+        v = py::cast<double>(item.second);
       } catch (const py::cast_error&) {
         throw InvalidArgument("stats['" + key + "'] must be a number, got " +
                               std::string(py::str(py::type::of(item.second))));
       }
+      if constexpr (std::is_integral_v<T>) {
+        if (!(std::isfinite(v) && v >= 0.0 && v == std::floor(v) && v < 9.0e18))
+          throw InvalidArgument("stats['" + key + "'] must be a whole number >= 0, got " + format_double(v));
+      }
+      f.get(stats) = static_cast<T>(v);
     });
     if (!known) throw InvalidArgument("stats has no counter '" + key + "' (known: the keys of a run's stats)");
   }
@@ -291,7 +302,7 @@ SimulationResult build_result(const py::dict& arrays, bool success, const std::s
   r.flag_name = flag_name;
   r.flag = flag;
   r.t_end = t_end ? *t_end : (n > 0 ? r.t(n - 1) : 0.0);
-  if (stats) r.stats = stats_from(*stats);
+  r.stats = stats_from(stats);
   return r;
 }
 
@@ -355,19 +366,24 @@ void bind_result(py::module_& m) {
       .def_static(
           "from_arrays",
           [](const py::dict& arrays, bool success, const std::string& message, const std::string& flag_name,
-             std::optional<double> t_end, std::optional<py::dict> stats, std::optional<py::dict> meta) {
-            py::object out =
-                py::cast(build_result(arrays, success, message, flag_name, success ? 0 : -1, t_end, stats));
+             std::optional<int> flag, std::optional<double> t_end, std::optional<py::dict> stats,
+             std::optional<py::dict> meta) {
+            const int f = flag ? *flag : (success ? 0 : -1);
+            if (success && f != 0)
+              throw InvalidArgument("flag must be 0 for a successful run, got " + std::to_string(f));
+            py::object out = py::cast(build_result(arrays, success, message, flag_name, f, t_end, stats));
             out.attr("__dict__")["meta"] = meta ? meta->attr("copy")() : py::dict();
             return py::typing::Union<SimulationResult>(out);  // typed as the result in the stub
           },
           py::arg("arrays"), py::kw_only(), py::arg("success") = true, py::arg("message") = "",
-          py::arg("flag_name") = "", py::arg("t_end") = py::none(), py::arg("stats") = py::none(),
-          py::arg("meta") = py::none(),
+          py::arg("flag_name") = "", py::arg("flag") = py::none(), py::arg("t_end") = py::none(),
+          py::arg("stats") = py::none(), py::arg("meta") = py::none(),
           "A result from arrays (a dict name -> array-like; the names of array_names()), copied and checked:\n"
-          "'t' and every array that a run always records are required, each with one row per time; z\n"
-          "defaults to b_hat as one column, the sensing and wind arrays to none. t_end defaults to the last\n"
-          "time; stats is a dict of solver counters (the keys of a run's stats).")
+          "'t' (finite, increasing) and every array that a run always records are required, each with one row\n"
+          "per time; z defaults to b_hat as one column, the sensing and wind arrays to none. R is taken as\n"
+          "given (not checked to be rotations). flag defaults to 0 on success and -1 otherwise; t_end to the\n"
+          "last time; stats is a dict of solver counters (the keys of a run's stats; those not given are 0,\n"
+          "last_step and wall_time NaN).")
       // derived quantities
       .def_property_readonly(
           "eta1",
@@ -416,16 +432,15 @@ void bind_result(py::module_& m) {
           [](const py::object& self) {
             const auto& r = self.cast<const SimulationResult&>();
             py::dict arrays;
-            for_each_array(
-                r, [&](const auto& entry, const auto&) { arrays[entry.name] = self.attr(entry.name).attr("copy")(); });
+            for_each_array(r, [&](const auto& entry, const auto&) { arrays[entry.name] = self.attr(entry.name); });
+            meta_of(self);  // so that __dict__ holds meta
             return py::make_tuple(arrays, r.success, r.message, r.flag_name, r.flag, r.t_end, stats_dict(r.stats),
-                                  meta_of(self));
+                                  py::dict(self.attr("__dict__").attr("copy")()));
           },
           [](const py::tuple& state) {
             if (state.size() != 8)
               throw InvalidArgument("a pickled SimulationResult has 8 parts, got " + std::to_string(state.size()));
-            py::dict attributes;
-            attributes["meta"] = state[7];
+            py::dict attributes = state[7].cast<py::dict>();  // meta and any other attribute set on the result
             return std::make_pair(build_result(state[0], state[1].cast<bool>(), state[2].cast<std::string>(),
                                                state[3].cast<std::string>(), state[4].cast<int>(),
                                                state[5].cast<double>(), state[6].cast<py::dict>()),

@@ -6,7 +6,7 @@ read-only NumPy views of the C++ storage. The methods :meth:`SimulationResult.sa
 
 A saved run is a compressed NumPy ``.npz``: one array per name of
 :meth:`SimulationResult.array_names` and a JSON string ``info`` (success, message, flag_name,
-t_end, stats, meta, units), readable without vcpflight.
+flag, t_end, stats, meta, units), readable without vcpflight.
 """
 
 from __future__ import annotations
@@ -25,13 +25,17 @@ UNITS = "SI: t [s], r [m], v [m/s], omega [rad/s], b_hat [N s/m], u = (T [m/s^2]
 
 
 def save_npz(result: SimulationResult, path: str | Path) -> Path:
-    """Save ``result`` to a compressed ``.npz`` (its arrays and a JSON string ``info``)."""
+    """Save ``result`` to a compressed ``.npz`` (its arrays and a JSON string ``info``); ``.npz`` is
+    appended to ``path`` if it has another suffix. Returns the path written."""
     path = Path(path)
+    if path.suffix != ".npz":  # NumPy would add it, and the path returned would not exist
+        path = path.with_name(path.name + ".npz")
     path.parent.mkdir(parents=True, exist_ok=True)
     info = {
         "success": result.success,
         "message": result.message,
         "flag_name": result.flag_name,
+        "flag": result.flag,
         "t_end": result.t_end,
         "stats": result.stats,
         "meta": result.meta,
@@ -53,6 +57,7 @@ def load_npz(path: str | Path) -> SimulationResult:
         success=bool(info["success"]),
         message=str(info["message"]),
         flag_name=str(info["flag_name"]),
+        flag=int(info["flag"]) if "flag" in info else None,  # files from before the flag was saved lack it
         t_end=float(info["t_end"]),
         stats=dict(info["stats"]),
         meta=dict(info["meta"]),

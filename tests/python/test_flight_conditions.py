@@ -1,6 +1,6 @@
 """Flight conditions inside the simulation loop from Python (issue 14): WindOptions and
 SensingOptions in SimulationOptions, Simulator.run(seed=...), the recorded estimate and wind in
-SimulationResult / SimulationResult. Short runs; the C++ suite (test_flight_conditions.cpp) holds the
+SimulationResult. Short runs; the C++ suite (test_flight_conditions.cpp) holds the
 statistics and the bit-for-bit pins."""
 
 import pickle

@@ -204,3 +204,47 @@ def test_a_run_with_sensing_and_wind_records_every_array():
     assert res.success
     for name in vf.SimulationResult.array_names():
         assert len(getattr(res, name)) == len(res.t), name
+
+
+def test_a_failed_run_keeps_its_flag_through_npz_and_pickle(tmp_path):
+    plant = vf.VehicleParams.robobee()
+    controller = vf.VcpController(plant, vf.Gains.paper(k_c=3.0))
+    options = vf.SimulationOptions(output_times=[0.0, 1.0], max_steps=20)  # 20 steps to reach t = 1 s
+    failed = vf.Simulator(plant, controller, "adaptive", vf.Lissajous(), options).run(vf.State())
+    assert not failed.success and failed.flag != 0 and failed.flag_name
+    back = vf.SimulationResult.load_npz(failed.save_npz(tmp_path / "failed.npz"))
+    assert (back.success, back.flag, back.flag_name, back.message) == (
+        False,
+        failed.flag,
+        failed.flag_name,
+        failed.message,
+    )
+    assert pickle.loads(pickle.dumps(failed)).flag == failed.flag
+
+
+def test_save_npz_returns_the_path_it_wrote(run, tmp_path):
+    path = run.save_npz(tmp_path / "noext")
+    assert path == tmp_path / "noext.npz" and path.exists()
+
+
+def test_stats_must_be_whole_counters_and_unmeasured_times_are_nan(run):
+    arrays = arrays_of(run)
+    for bad in (float("nan"), 3.7, -1, float("inf")):
+        with pytest.raises(ValueError, match=r"stats\['steps'\] must be a whole number >= 0, got"):
+            vf.SimulationResult.from_arrays(arrays, stats={"steps": bad})
+    with pytest.raises(ValueError, match=r"stats\['steps'\] must be a number, got <class 'str'>"):
+        vf.SimulationResult.from_arrays(arrays, stats={"steps": "many"})
+    stats = vf.SimulationResult.from_arrays(arrays, stats={"steps": 7}).stats
+    assert stats["steps"] == 7 and stats["rhs_evaluations"] == 0
+    assert np.isnan(stats["wall_time"]) and np.isnan(stats["last_step"])
+
+
+def test_from_arrays_refuses_a_nonzero_flag_on_success(run):
+    with pytest.raises(ValueError, match="flag must be 0 for a successful run, got 2"):
+        vf.SimulationResult.from_arrays(arrays_of(run), flag=2)
+
+
+def test_pickling_keeps_attributes_set_on_the_result(run):
+    copy = vf.SimulationResult.from_arrays(arrays_of(run))
+    copy.label = "mine"
+    assert pickle.loads(pickle.dumps(copy)).label == "mine"

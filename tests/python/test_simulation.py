@@ -121,9 +121,8 @@ def test_a_failed_run_keeps_its_trajectory():
     res = vf.Simulator(P, wrong, "pfl", s.reference).run(s.x0)
     assert not res.success
     assert res.message.startswith("the vehicle diverged at t = ")
-    tr = res
-    assert tr.t[-1] == res.t_end < 10.0
-    assert np.all(np.isfinite(tr.r))
+    assert res.t[-1] == res.t_end < 10.0
+    assert np.all(np.isfinite(res.r))
     # too much work: SUNDIALS' flag name
     res2 = vf.Simulator(
         P, wrong, "pfl", s.reference, vf.SimulationOptions(output_times=[0, 10], max_steps=50)

@@ -231,20 +231,25 @@ struct SimulationResult : RunStatus {
   template <int C>
   using Rows = Eigen::Matrix<double, Eigen::Dynamic, C, Eigen::RowMajor>;
   using RowsX = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  Eigen::VectorXd t;
-  Rows<3> r;
-  Rows<3> v;
-  Rows<3> omega;
-  Rows<9> R;
-  Eigen::VectorXd b_hat;
-  RowsX z;
-  Rows<4> u;
-  Rows<3> phi, phi_dot, phi_ddot;
-  Rows<6> xi;
-  Eigen::VectorXd V;
-  Eigen::VectorXd quaternion_norm;
+  // Shapes and units: the docs of arrays() below (n = the number of outputs).
+  Eigen::VectorXd t;                ///< (n) output time [s]
+  Rows<3> r;                        ///< (n x 3) CoM position [m]
+  Rows<3> v;                        ///< (n x 3) CoM velocity [m/s]
+  Rows<3> omega;                    ///< (n x 3) body angular velocity [rad/s]
+  Rows<9> R;                        ///< (n x 9) attitude, each row R row-major (an exact rotation)
+  Eigen::VectorXd b_hat;            ///< (n) drag estimate [N s/m] (the model's b_w for PFL; a plug-in's z(0))
+  RowsX z;                          ///< (n x m) the controller's internal state (b_hat alone for a VCP controller)
+  Rows<4> u;                        ///< (n x 4) input in effect (T [m/s^2], tau [N m])
+  Rows<3> phi, phi_dot, phi_ddot;   ///< (n x 3) reference at t [m, m/s, m/s^2]
+  Rows<6> xi;                       ///< (n x 6) VCP error (eta1 - phi, eta2 - phi_dot) [m, m/s]
+  Eigen::VectorXd V;                ///< (n) Lyapunov function (23) of xi
+  Eigen::VectorXd quaternion_norm;  ///< (n) norm of the integrated quaternion before normalisation
+  /// (n x 3, n x 9) the state estimate the controller used (held value at each output); 0 rows
+  /// when options.sensing is off.
   Rows<3> r_est, v_est, omega_est;
-  Rows<9> R_est;
+  Rows<9> R_est;  ///< (n x 9) the attitude estimate, row-major; 0 rows when options.sensing is off
+  /// (n x 3) wind velocity at the vehicle [m/s] (world frame: mean + gust(t) + the held
+  /// turbulence sample); 0 rows when options.wind is not active.
   Rows<3> wind;
 
   /// The arrays, in the order Python lists them.

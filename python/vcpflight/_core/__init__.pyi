@@ -1800,12 +1800,14 @@ class SimulationResult:
         The names of the per-output arrays, in order: t, r, R, v, omega, b_hat, z, u, phi, phi_dot, phi_ddot, xi, V, quaternion_norm, r_est, R_est, v_est, omega_est, wind.
         """
     @staticmethod
-    def from_arrays(arrays: dict, *, success: bool = True, message: str = '', flag_name: str = '', t_end: typing.SupportsFloat | typing.SupportsIndex | None = None, stats: dict | None = None, meta: dict | None = None) -> SimulationResult:
+    def from_arrays(arrays: dict, *, success: bool = True, message: str = '', flag_name: str = '', flag: typing.SupportsInt | typing.SupportsIndex | None = None, t_end: typing.SupportsFloat | typing.SupportsIndex | None = None, stats: dict | None = None, meta: dict | None = None) -> SimulationResult:
         """
         A result from arrays (a dict name -> array-like; the names of array_names()), copied and checked:
-        't' and every array that a run always records are required, each with one row per time; z
-        defaults to b_hat as one column, the sensing and wind arrays to none. t_end defaults to the last
-        time; stats is a dict of solver counters (the keys of a run's stats).
+        't' (finite, increasing) and every array that a run always records are required, each with one row
+        per time; z defaults to b_hat as one column, the sensing and wind arrays to none. R is taken as
+        given (not checked to be rotations). flag defaults to 0 on success and -1 otherwise; t_end to the
+        last time; stats is a dict of solver counters (the keys of a run's stats; those not given are 0,
+        last_step and wall_time NaN).
         """
     @staticmethod
     def load_npz(path: os.PathLike | str | bytes) -> SimulationResult:

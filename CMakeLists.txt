@@ -46,13 +46,8 @@ else()
   set(_vcpflight_werror_default OFF)
 endif()
 option(VCPFLIGHT_WERROR "Treat warnings as errors in the project's targets" ${_vcpflight_werror_default})
-# A fuzz build with clang instruments every project target for libFuzzer's coverage feedback
-# (tests/fuzz/CMakeLists.txt links the fuzz targets).
-if(VCPFLIGHT_BUILD_FUZZERS AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  set(_vcpflight_fuzz_coverage -fsanitize=fuzzer-no-link)
-endif()
 function(vcpflight_project_target target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra ${_vcpflight_fuzz_coverage})
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
   # GCC 12 at -O3 reports the members of a std::variant alternative copied out of PluginController
   # as "may be used uninitialized" (a false positive: the variant's index selects an initialised
   # alternative); it stopped the Release benchmark build.
@@ -108,6 +103,13 @@ target_link_libraries(vcpflight PUBLIC Eigen3::Eigen SUNDIALS::cvode SUNDIALS::a
 target_link_libraries(vcpflight PUBLIC Threads::Threads)
 target_compile_features(vcpflight PUBLIC cxx_std_17)
 vcpflight_project_target(vcpflight)
+# A fuzz build with clang instruments the library for libFuzzer's coverage feedback
+# (-fsanitize=fuzzer-no-link; the fuzz targets of tests/fuzz/CMakeLists.txt are compiled with
+# -fsanitize=fuzzer). The GoogleTest programs of the same tree (scripts/sanitizer_tree.sh builds
+# both) link this library without libFuzzer: the sanitizer runtime defines the coverage hooks.
+if(VCPFLIGHT_BUILD_FUZZERS AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  target_compile_options(vcpflight PRIVATE -fsanitize=fuzzer-no-link)
+endif()
 
 include(GNUInstallDirs)
 # The C++ package (library, headers, CMake config) is not installed into the wheel; in the Python

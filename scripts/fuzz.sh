@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of tests/fuzz with clang (build/fuzz: -fsanitize=fuzzer,address,
-# undefined, Eigen's assertions on), replays the committed corpora (ctest), then fuzzes each
-# target for a fixed number of executions from a fixed seed and an empty scratch corpus (so a
-# run is the same on every machine: CI cannot stop on an input this run never met), with a
-# time cap as a safety net, $jobs targets at a time. New inputs go to build/fuzz/corpus/<target>,
-# never into the source tree; a finding (crash, sanitizer report, failed FUZZ_CHECK) is saved as
-# build/fuzz/findings/<target>-crash-* and fails the run with the end of the target's log.
-# To add what fuzzing found to the committed corpus, merge it into tests/fuzz/corpus/<target>
-# with `build/fuzz/tests/fuzz/<target> -merge=1 tests/fuzz/corpus/<target> build/fuzz/corpus/<target>`.
+# Fuzzes each libFuzzer target of tests/fuzz (built in build/sanitize by scripts/sanitizer_tree.sh:
+# clang, -fsanitize=fuzzer,address,undefined, Eigen's assertions on; the tree scripts/sanitize.sh
+# builds and tests, so under scripts/test.sh the build here is a no-op, and alone this builds only
+# the fuzz targets) for a fixed number of executions from a fixed seed and an empty scratch corpus
+# (so a run is the same on every machine: CI cannot stop on an input this run never met), with a
+# time cap as a safety net, $jobs targets at a time. Each run starts by executing the committed
+# corpus tests/fuzz/corpus/<target>, so a committed input that fails is a finding too (ctest in
+# build/sanitize replays the corpora as tests: scripts/sanitize.sh). New inputs go to
+# build/sanitize/fuzz/corpus/<target>, never into the source tree; a finding (crash, sanitizer
+# report, failed FUZZ_CHECK) is saved as build/sanitize/fuzz/findings/<target>-crash-* and fails
+# the run with the end of the target's log. To add what fuzzing found to the committed corpus,
+# merge it into tests/fuzz/corpus/<target> with `build/sanitize/tests/fuzz/<target> -merge=1
+# tests/fuzz/corpus/<target> build/sanitize/fuzz/corpus/<target>`.
 #
 #   VCPFLIGHT_FUZZ_SCALE    multiplies the executions per target (default 1: ~30 s each here)
 #   VCPFLIGHT_FUZZ_SECONDS  time cap per target [s] (default 240)
@@ -27,20 +31,15 @@ declare -A executions=([fuzz_plant]=150000 [fuzz_so3]=150000 [fuzz_vcp_transform
 # the input length (from a few bytes) to reach the options and the state, so it starts at max_len
 declare -A extra_flags=([fuzz_simulator]="-len_control=0")
 seed=${VCPFLIGHT_FUZZ_SEED:-1}
-out=build/fuzz
+tree=build/sanitize
+out=$tree/fuzz
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
 
-echo "[fuzz] libFuzzer targets with clang, -fsanitize=fuzzer,address,undefined ($out)"
-cmake -S . -B "$out" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug \
-  -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" -DVCPFLIGHT_BUILD_TESTS=OFF -DVCPFLIGHT_BUILD_FUZZERS=ON \
-  -DVCPFLIGHT_SANITIZERS=address,undefined >/dev/null
-cmake --build "$out" -j "$jobs"
-echo "[fuzz] replaying the committed corpora"
-ctest --test-dir "$out" --output-on-failure -j "$jobs"
-
 targets=$(cd tests/fuzz && ls fuzz_*.cpp | sed 's/\.cpp$//')
+# shellcheck disable=SC2086  # one target a word
+scripts/sanitizer_tree.sh $targets
 mkdir -p "$out/findings" "$out/logs"
 fuzz_one() {
   local t=$1
@@ -48,7 +47,7 @@ fuzz_one() {
   rm -rf "$out/corpus/$t"
   mkdir -p "$out/corpus/$t"
   # shellcheck disable=SC2086  # the extra flags are words
-  if "$out/tests/fuzz/$t" ${extra_flags[$t]:-} -seed="$seed" -runs="$n" -max_total_time="$seconds" -max_len=1024 -timeout=10 -rss_limit_mb=2048 \
+  if "$tree/tests/fuzz/$t" ${extra_flags[$t]:-} -seed="$seed" -runs="$n" -max_total_time="$seconds" -max_len=1024 -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$out/findings/$t-" "$out/corpus/$t" "tests/fuzz/corpus/$t" \
     >"$out/logs/$t.log" 2>&1; then
     local runs

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Sets up what vcpflight needs, and only what is missing (idempotent; quick when all is there):
 #  1. Debian packages: a C/C++ compiler, Eigen, SUNDIALS, GoogleTest, Google Benchmark, clang with
-#     its sanitizer/libFuzzer runtime and OpenMP (the fuzz targets of scripts/fuzz.sh), and the
+#     its sanitizer/libFuzzer runtime and OpenMP (build/sanitize: scripts/sanitize.sh, fuzz.sh), and the
 #     Python venv/headers packages if the system Python lacks them (needs root; without root it
 #     says what to install and stops).
 #  2. A virtual environment in .venv with the build tools, the package (compiled by

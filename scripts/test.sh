@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Sets up (scripts/setup.sh) and runs every test: the C++ GoogleTest suite and the installed-
 # package example (ctest), the Python suite (pytest), the documentation site (Sphinx, warnings as
-# errors, into build/docs), the C++ suite again under ASan + UBSan
-# (scripts/sanitize.sh), and the libFuzzer targets over their corpora and for a bounded time
-# (scripts/fuzz.sh; a fixed number of executions per target). Lint and format (scripts/lint.sh:
-# ruff check, ruff format --check, clang-format) run first. Exits non-zero if any test fails.
+# errors, into build/docs), the C++ suite and the fuzz targets' corpus replays again under ASan +
+# UBSan (scripts/sanitize.sh, which builds the one clang sanitizer tree build/sanitize), and the
+# libFuzzer targets of that tree for a bounded time (scripts/fuzz.sh; a fixed number of
+# executions per target; its build step finds the tree up to date). Lint and format
+# (scripts/lint.sh: ruff check, ruff format --check, clang-format) run first. Exits non-zero if
+# any test fails.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 scripts/setup.sh
@@ -18,7 +20,7 @@ scripts/lint.sh
 # scripts/setup.sh has just compiled the core library for the extension: only the tests compile.
 # The fuzz targets are built there too, with gcc and tests/fuzz/replay_main.cpp, and replay their
 # committed corpora in ctest: so a change that breaks a fuzz target fails here, not only in
-# scripts/fuzz.sh at the end (the clang libFuzzer build).
+# the sanitizer build at the end (build/sanitize, clang + libFuzzer).
 echo "[test] C++ GoogleTest suite and corpus replays (build/python, beside the extension)"
 cmake -S . -B build/python -DVCPFLIGHT_BUILD_TESTS=ON -DVCPFLIGHT_BUILD_FUZZERS=ON >/dev/null
 cmake --build build/python -j "$jobs"

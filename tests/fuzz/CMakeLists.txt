@@ -1,8 +1,11 @@
 # The fuzz targets (VCPFLIGHT_BUILD_FUZZERS=ON). With clang they are libFuzzer programs
-# (-fsanitize=fuzzer; the project's targets also get -fsanitize=fuzzer-no-link for coverage, and
-# VCPFLIGHT_SANITIZERS=address,undefined adds the sanitizers); scripts/fuzz.sh builds and runs
-# them. With another compiler they are linked with replay_main.cpp, which runs the inputs it is
-# given. Either way ctest replays each target's committed corpus tests/fuzz/corpus/<target>.
+# (-fsanitize=fuzzer; the library also gets -fsanitize=fuzzer-no-link for coverage, and
+# VCPFLIGHT_SANITIZERS=address,undefined adds the sanitizers): scripts/sanitizer_tree.sh builds
+# them beside the GoogleTest suite in build/sanitize, scripts/sanitize.sh replays the corpora and
+# scripts/fuzz.sh fuzzes. With another compiler they are linked with replay_main.cpp, which runs
+# the inputs it is given (scripts/test.sh builds them so with gcc, so that a change that breaks a
+# target fails early). Either way ctest replays each target's committed corpus
+# tests/fuzz/corpus/<target>.
 set(VCPFLIGHT_FUZZ_TARGETS fuzz_care fuzz_controller fuzz_plant fuzz_simulator fuzz_so3 fuzz_vcp_transform)
 
 set(_libfuzzer OFF)

@@ -28,14 +28,20 @@
 
 using namespace vcpflight;
 
-namespace {
-
 // The number of members of an aggregate: the most initializers S{...} accepts (an Any converts
 // to every member type; brace elision does not apply, since Any converts to a nested struct too).
+// Any is outside the anonymous namespace: its conversion is declared, never defined (it is only
+// used in unevaluated contexts), which clang's -Wundefined-internal refuses for internal linkage.
+namespace arity_detail {
 struct Any {
   template <class T>
   operator T() const;  // NOLINT: implicit on purpose; only used in unevaluated contexts
 };
+}  // namespace arity_detail
+
+namespace {
+
+using arity_detail::Any;
 template <class S, class Seq, class = void>
 struct brace_constructible : std::false_type {};
 template <class S, std::size_t... I>

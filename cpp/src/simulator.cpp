@@ -587,13 +587,7 @@ class Recorder {
       const Eigen::Index rows = entry.rows == ResultRows::Always    ? outputs
                                 : entry.rows == ResultRows::Sensing ? (estimate ? outputs : 0)
                                                                     : (wind ? outputs : 0);
-      using A = std::decay_t<decltype(a)>;
-      if constexpr (A::ColsAtCompileTime == 1)
-        a.resize(rows);
-      else if constexpr (A::ColsAtCompileTime == Eigen::Dynamic)
-        a.resize(rows, m);
-      else
-        a.resize(rows, A::ColsAtCompileTime);
+      resize_result_array(a, rows, m);
     });
   }
   template <int M>
@@ -1099,11 +1093,8 @@ State state_row(const SimulationResult::Rows<3>& r, const SimulationResult::Rows
 void SimulationResult::validate(const char* name) const {
   const Eigen::Index n = t.size();
   for_each_array(*this, [&](const auto& entry, const auto& a) {
-    const bool optional = entry.rows != ResultRows::Always;
-    if (a.rows() != n && !(optional && a.rows() == 0))
-      throw InvalidArgument(std::string(name) + "." + entry.name + " has " + std::to_string(a.rows()) +
-                            " rows; it must have one per output time (" + std::to_string(n) + ")" +
-                            (optional ? " or none" : ""));
+    if (!entry.admits_rows(a.rows(), n))
+      throw InvalidArgument(entry.rows_error(std::string(name) + "." + entry.name, a.rows(), n));
   });
   if (z.cols() < 1) throw InvalidArgument(std::string(name) + ".z must have at least one column, got 0");
   for (Eigen::Index i = 0; i < n; ++i) {

@@ -22,6 +22,7 @@
 #include "fields_binding.hpp"
 #include "vcpflight/scenarios.hpp"
 #include "vcpflight/simulator.hpp"
+#include "vcpflight/so3.hpp"
 #include "vcpflight/trajectory.hpp"
 #include "vcpflight/validation.hpp"
 
@@ -174,17 +175,22 @@ py::array result_view(const py::object& owner, const double* data, Eigen::Index 
 
 // ---- SimulationResult, the one result type -------------------------------------------------
 
+// The NumPy shape of one row of an array of the list: () for a column, (3, 3) for a rotation,
+// else (columns,), with `columns` standing for the run-time width of z.
+template <class A>
+std::vector<py::ssize_t> row_shape(bool rotation, py::ssize_t columns) {
+  if constexpr (A::ColsAtCompileTime == 1) {
+    return {};
+  } else {
+    if (rotation) return {3, 3};
+    return {A::ColsAtCompileTime == Eigen::Dynamic ? columns : static_cast<py::ssize_t>(A::ColsAtCompileTime)};
+  }
+}
+
 // A read-only view of one array of the result `owner` (its shape from the array list).
 template <class A>
 py::array array_view(const py::object& owner, const A& a, bool rotation) {
-  std::vector<py::ssize_t> row;
-  if constexpr (A::ColsAtCompileTime != 1) {
-    if (rotation)
-      row = {3, 3};
-    else
-      row = {static_cast<py::ssize_t>(a.cols())};
-  }
-  return result_view(owner, a.data(), a.rows(), row);
+  return result_view(owner, a.data(), a.rows(), row_shape<A>(rotation, static_cast<py::ssize_t>(a.cols())));
 }
 
 // Copies `value` (array-like) into the result's array `a`, checking its shape against the list
@@ -198,13 +204,7 @@ void fill_array(const Entry& entry, A& a, const py::handle& value, Eigen::Index 
   } catch (const py::error_already_set&) {
   }
   if (!v) throw InvalidArgument(name + " must be an array of floats, got " + std::string(py::str(py::type::of(value))));
-  std::vector<py::ssize_t> row;  // the shape one row must have (-1: any number of columns, >= 1)
-  if constexpr (A::ColsAtCompileTime != 1) {
-    if (entry.rotation)
-      row = {3, 3};
-    else
-      row = {A::ColsAtCompileTime == Eigen::Dynamic ? -1 : static_cast<py::ssize_t>(A::ColsAtCompileTime)};
-  }
+  const std::vector<py::ssize_t> row = row_shape<A>(entry.rotation, -1);  // -1: any number of columns >= 1
   bool ok = v.ndim() == static_cast<py::ssize_t>(row.size() + 1);
   for (std::size_t k = 0; ok && k < row.size(); ++k) ok = row[k] < 0 ? v.shape(k + 1) >= 1 : v.shape(k + 1) == row[k];
   std::string want = "(n";
@@ -215,15 +215,8 @@ void fill_array(const Entry& entry, A& a, const py::handle& value, Eigen::Index 
   got += v.ndim() == 1 ? ",)" : ")";
   if (!ok) throw InvalidArgument(name + " must have shape " + want + ", got " + got);
   const Eigen::Index rows = v.ndim() > 0 ? static_cast<Eigen::Index>(v.shape(0)) : 0;
-  if (rows != n_expected && !(entry.rows != ResultRows::Always && rows == 0))
-    throw InvalidArgument(name + " has " + std::to_string(rows) + " rows; it must have one per output time (" +
-                          std::to_string(n_expected) + ")" + (entry.rows != ResultRows::Always ? " or none" : ""));
-  if constexpr (A::ColsAtCompileTime == 1)
-    a.resize(rows);
-  else if constexpr (A::ColsAtCompileTime == Eigen::Dynamic)
-    a.resize(rows, static_cast<Eigen::Index>(v.shape(1)));
-  else
-    a.resize(rows, A::ColsAtCompileTime);
+  if (!entry.admits_rows(rows, n_expected)) throw InvalidArgument(entry.rows_error(name, rows, n_expected));
+  resize_result_array(a, rows, v.ndim() > 1 ? static_cast<Eigen::Index>(v.shape(1)) : 1);
   if (rows > 0) std::copy(v.data(), v.data() + v.size(), a.data());
 }
 
@@ -400,8 +393,8 @@ void bind_result(py::module_& m) {
           "tilt",
           [](const SimulationResult& r) {
             Eigen::VectorXd tilt(r.R.rows());
-            for (Eigen::Index i = 0; i < r.R.rows(); ++i)  // the body z axis is column 2 of R: entries 2, 5, 8
-              tilt(i) = std::atan2(std::hypot(r.R(i, 2), r.R(i, 5)), r.R(i, 8));
+            for (Eigen::Index i = 0; i < r.R.rows(); ++i)
+              tilt(i) = tilt_angle(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(r.R.row(i).data()));
             return tilt;
           },
           "(n,) angle between the body z axis and the world z axis [rad] (a new array)")

@@ -211,6 +211,17 @@ struct ResultArray {
   ResultRows rows;
   bool rotation;
   const char* doc;
+
+  /// Whether this array may have `count` rows in a result of n outputs: n, or none for the
+  /// sensing and wind arrays.
+  constexpr bool admits_rows(Eigen::Index count, Eigen::Index n) const {
+    return count == n || (rows != ResultRows::Always && count == 0);
+  }
+  /// The error message when it may not, naming the array as `label`.
+  std::string rows_error(const std::string& label, Eigen::Index count, Eigen::Index n) const {
+    return label + " has " + std::to_string(count) + " rows; it must have one per output time (" + std::to_string(n) +
+           ")" + (rows != ResultRows::Always ? " or none" : "");
+  }
 };
 template <class S, class A>
 constexpr ResultArray<S, A> result_array(const char* name, A S::*member, const char* doc,
@@ -313,6 +324,18 @@ struct SimulationResult : RunStatus {
 template <class Result, class F>
 void for_each_array(Result& result, F&& f) {
   std::apply([&](const auto&... entry) { (f(entry, result.*(entry.member)), ...); }, SimulationResult::arrays());
+}
+
+/// Resizes an array of SimulationResult::arrays() to `rows` rows, with its fixed number of
+/// columns, or `columns` for the one of run-time width (z).
+template <class A>
+void resize_result_array(A& a, Eigen::Index rows, Eigen::Index columns) {
+  if constexpr (A::ColsAtCompileTime == 1)
+    a.resize(rows);
+  else if constexpr (A::ColsAtCompileTime == Eigen::Dynamic)
+    a.resize(rows, columns);
+  else
+    a.resize(rows, A::ColsAtCompileTime);
 }
 
 /// What the batch runner needs of a run, gathered on the fly by Simulator::run_digest's
